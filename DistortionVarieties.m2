@@ -1,0 +1,40 @@
+-- -*- coding: utf-8 -*-
+-- DistortionVarieties: the objects of Kileel, Kukelova, Pajdla, Sturmfels,
+-- "Distortion Varieties" (Found. Comput. Math. 2018), computed from first principles.
+
+newPackage(
+    "DistortionVarieties",
+    Version => "0.1.0",
+    Date => "December 12, 2026",
+    Authors => {{Name => "Algebraic Vision project"}},
+    Headline => "rational normal scrolls, Cayley varieties and distortion varieties",
+    Keywords => {"Algebraic Geometry", "Toric Geometry"},
+    PackageImports => {"Elimination", "FourTiTwo"},
+    AuxiliaryFiles => true,
+    DebuggingMode => false
+    )
+
+export {
+    -- rings, scrolls, Cayley varieties
+    "distortionRing", "scrollIdeal", "cayleyIdeal", "cayleyMatrix",
+    -- Lemma 3.7, Theorem 3.10
+    "distort", "ScrollOrder",
+    "distortionIdeal",
+    -- degrees: Prop 3.1, Thm 3.2, Cor 3.3, Ex 3.4
+    "distortionDegree", "degreeBound", "chowPoint", "attainsDegreeBound",
+    -- multi-parameter: Prop 4.2
+    "isIteratedConfiguration", "iteratedSteps",
+    -- two-view models and their distortion configurations
+    "twoViewModel", "distortionConfiguration", "twoViewModelNames", "twoViewDescriptors"
+    }
+
+load "./DistortionVarieties/configurations.m2"
+load "./DistortionVarieties/rings.m2"
+load "./DistortionVarieties/distort.m2"
+load "./DistortionVarieties/ideals.m2"
+load "./DistortionVarieties/degrees.m2"
+load "./DistortionVarieties/models.m2"
+
+beginDocumentation()
+load "./DistortionVarieties/docs.m2"
+load "./DistortionVarieties/tests.m2"
