@@ -16,7 +16,9 @@
 -- ring in the natural variable order).  This forbids
 --   x_p_s x_p_t  (1 <= s <= t < u_p)   and   x_p_s x_q_t  (p < q, s >= 1, t < u_q),
 -- so a block uses x_p_0, x_p_up and at most one interior variable to the first power, and
--- weight is poured greedily from the last block backwards.
+-- weight is poured greedily from the last block backwards.  This initial ideal is not
+-- squarefree (it contains x_p_1^2 when u_p >= 2), but standard monomials are still unique:
+-- each graded piece (nu, i) of the toric coordinate ring of S_u has dimension one.
 --
 -- Both descriptions are checked against the normal form modulo the scroll ideal in the
 -- corresponding monomial order in the tests.  Theorem 3.10 holds for either one: its proof

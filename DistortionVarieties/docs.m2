@@ -1,0 +1,552 @@
+-- docs.m2: SimpleDoc documentation; every example runs during installPackage.
+
+doc ///
+Key
+  DistortionVarieties
+Headline
+  rational normal scrolls, Cayley varieties and distortion varieties
+Description
+  Text
+    This package computes the objects of J. Kileel, Z. Kukelova, T. Pajdla and B. Sturmfels,
+    {\em Distortion Varieties} (Found. Comput. Math. 2018) from their definitions.
+    A projective variety $X \subset \mathbb{P}^n$ and a distortion vector
+    $u \in \mathbb{N}^{n+1}$ define the distortion variety $X_{[u]} \subset \mathbb{P}^N$,
+    $N = |u| + n$, the closure of the points
+    $(x_0 : x_0\lambda : \dots : x_0\lambda^{u_0} : \dots : x_n : \dots : x_n\lambda^{u_n})$, $x \in X$.
+    It lies in the rational normal scroll $\mathcal{S}_u$.  More generally a configuration
+    $u = (u_0,\dots,u_n)$ of finite sets $u_i \subset \mathbb{N}^r$ defines an $r$-parameter
+    distortion inside the Cayley variety $\mathcal{C}_u$.
+
+    The radial distortion of fundamental matrices (Example 1.1 of the paper) has degree 16 and is
+    cut out by 15 quadrics and 3 cubics:
+  Example
+    F = twoViewModel "F"
+    u = distortionConfiguration "lambda+F+lambda"
+    J = distortionIdeal(F, u);
+    betti J
+    degree J, distortionDegree(F, u), degreeBound(F, u)
+  Text
+    Main functions: @TO scrollIdeal@, @TO cayleyIdeal@, @TO distort@ (Lemma 3.7),
+    @TO distortionIdeal@ (Theorem 3.10, elimination, Proposition 4.2), @TO distortionDegree@
+    (Theorem 3.2 and Example 3.4), @TO degreeBound@ (Proposition 3.1), @TO attainsDegreeBound@
+    (Corollary 3.3), @TO chowPoint@, @TO twoViewModel@ and @TO distortionConfiguration@
+    (Tables 1-3).
+
+    Findings where an honest computation disagrees with the printed text are recorded on the
+    pages of the functions concerned (see @TO twoViewModel@, @TO distort@ and
+    @TO distortionIdeal@) and in the reproduction report of the project.
+Subnodes
+  distortionRing
+  scrollIdeal
+  cayleyIdeal
+  cayleyMatrix
+  distort
+  distortionIdeal
+  distortionDegree
+  chowPoint
+  degreeBound
+  attainsDegreeBound
+  isIteratedConfiguration
+  iteratedSteps
+  twoViewModel
+  distortionConfiguration
+///
+
+doc ///
+Key
+  distortionRing
+  (distortionRing, Ring, List)
+  (distortionRing, List)
+  [distortionRing, Variable]
+  [distortionRing, CoefficientRing]
+Headline
+  the coordinate ring of the ambient space of a distortion
+Usage
+  S = distortionRing(R, u)
+  S = distortionRing u
+Inputs
+  R:Ring
+    a polynomial ring $k[x_0..x_n]$, standard graded
+  u:List
+    a distortion vector in $\mathbb{N}^{n+1}$ or a configuration of exponent sets in $\mathbb{N}^r$
+  Variable => Symbol
+    if given, the coordinates are named {\tt y_(i,e)}; by default they are derived from the
+    variables of {\tt R}
+  CoefficientRing => Ring
+    the coefficient field when no ring {\tt R} is given
+Outputs
+  S:PolynomialRing
+    the coordinate ring of $\mathbb{P}^N$; the copy of $x_i$ multiplied by $\lambda^e$ is named
+    {\tt x_i_e} (one parameter) or {\tt x_i_(e_1,...,e_r)}
+Description
+  Text
+    Without a ring, the coordinates of $\mathbb{P}^n$ are called {\tt a, b, c, ...}, as in
+    Example 2.1 of the paper.  The same arguments always give the same ring.
+  Example
+    gens distortionRing {1,2,3}
+    R = QQ[x,y,z];
+    gens distortionRing(R, {0,1,2})
+    gens distortionRing(R, {{{0,0}}, {{0,0},{1,0}}, {{0,0},{0,1},{1,1}}})
+SeeAlso
+  scrollIdeal
+  cayleyIdeal
+///
+
+doc ///
+Key
+  scrollIdeal
+  (scrollIdeal, List)
+  (scrollIdeal, Ring, List)
+  [scrollIdeal, Variable]
+  [scrollIdeal, CoefficientRing]
+Headline
+  the ideal of the rational normal scroll S_u
+Usage
+  scrollIdeal u
+  scrollIdeal(R, u)
+Inputs
+  u:List
+    a nonzero vector in $\mathbb{N}^{n+1}$
+  R:Ring
+    optional: a polynomial ring in $n+1$ variables whose names are used
+  Variable => Symbol
+    see @TO distortionRing@
+  CoefficientRing => Ring
+    see @TO distortionRing@
+Outputs
+  :Ideal
+    the $\binom{|u|}{2}$ two by two minors of the concatenated Hankel matrix (11)
+Description
+  Text
+    The scroll $\mathcal{S}_u$ has dimension $n+1$ and degree $|u|$ in $\mathbb{P}^N$.
+    By Lemma 3.6 the minors are a Gröbner basis for the diagonal order, here the lexicographic
+    order, and the initial ideal is squarefree; for $u = (1,2,3)$ it is (19):
+  Example
+    I = scrollIdeal {1,2,3}
+    dim I - 1, degree I
+    S = newRing(ring I, MonomialOrder => Lex);
+    monomialIdeal leadTerm sub(I, S)
+SeeAlso
+  cayleyIdeal
+  distortionRing
+///
+
+doc ///
+Key
+  cayleyMatrix
+  (cayleyMatrix, List)
+Headline
+  the Cayley configuration of a distortion configuration
+Usage
+  cayleyMatrix U
+Inputs
+  U:List
+    a configuration: $n+1$ lists of exponent vectors in $\mathbb{N}^r$ (or a distortion vector)
+Outputs
+  :Matrix
+    with one column $(e_i, a)$ for each $a \in u_i$; its toric ideal is that of $\mathcal{C}_u$
+Description
+  Example
+    cayleyMatrix {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}}
+SeeAlso
+  cayleyIdeal
+///
+
+doc ///
+Key
+  cayleyIdeal
+  (cayleyIdeal, List)
+  (cayleyIdeal, Ring, List)
+  [cayleyIdeal, Variable]
+  [cayleyIdeal, CoefficientRing]
+Headline
+  the toric ideal of the Cayley variety C_u
+Usage
+  cayleyIdeal U
+  cayleyIdeal(R, U)
+Inputs
+  U:List
+    a configuration of finite sets $u_i \subset \mathbb{N}^r$, or a distortion vector
+  R:Ring
+    optional: a polynomial ring in $n+1$ variables whose names are used
+  Variable => Symbol
+    see @TO distortionRing@
+  CoefficientRing => Ring
+    see @TO distortionRing@
+Outputs
+  :Ideal
+    the ideal of the toric variety parametrized by (20), computed as a Markov basis with 4ti2
+    (package @TO FourTiTwo@)
+Description
+  Text
+    Example 4.1: the Cayley variety is the hypersurface $a_0b_0c_0 - a_1b_1c_1$.
+  Example
+    cayleyIdeal {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}}
+  Text
+    For initial segments in one parameter the Cayley variety is the scroll.  The two-parameter
+    configuration of (21) gives a tenfold of degree 10 in $\mathbb{P}^{15}$ with 11 quadrics:
+  Example
+    C = cayleyIdeal distortionConfiguration "lambda1+F+lambda2";
+    dim C - 1, degree C, numgens C
+SeeAlso
+  scrollIdeal
+  cayleyMatrix
+///
+
+doc ///
+Key
+  distort
+  (distort, RingElement, ZZ, List)
+  (distort, RingElement, List)
+  ScrollOrder
+  [distort, ScrollOrder]
+  [distort, Variable]
+Headline
+  the i-th distortion p_[i] of a polynomial (Lemma 3.7)
+Usage
+  distort(p, i, u)
+  distort(p, u)
+Inputs
+  p:RingElement
+    homogeneous, in $k[x_0..x_n]$
+  i:ZZ
+    between 0 and the smallest $u$-weight $\nu \cdot u$ of a monomial $x^\nu$ of $p$
+  u:List
+    a distortion vector in $\mathbb{N}^{n+1}$
+  ScrollOrder => String
+    {\tt "Diagonal"} (Lemma 3.6, initial ideal (19); the default) or {\tt "AntiDiagonal"}
+  Variable => Symbol
+    see @TO distortionRing@
+Outputs
+  :RingElement
+    $p_{[i]}$ in @TO distortionRing@{\tt (ring p, u)}: every monomial $x^\nu$ of $p$ replaced by
+    the unique standard monomial that maps to $x^\nu \lambda^i$; with two arguments the list of
+    all distortions $p_{[0]}, p_{[1]}, \dots$
+Description
+  Text
+    Example 3.9: the distortions of $p = a^6 + a^2b^2c^2$ for $u = (1,2,3)$.
+  Example
+    R = QQ[a,b,c];
+    distort(a^6 + a^2*b^2*c^2, {1,2,3})
+  Text
+    The standard monomials depend on the term order of the scroll ideal.  For the diagonal
+    order of Lemma 3.6 (the initial ideal (19)) the weight $i$ is poured into the blocks
+    $a, b, c$ in this order; for the anti-diagonal order, which is M2's default
+    @TO GRevLex@ order on @TO distortionRing@, it is poured from the last block backwards.
+
+    Finding: the list printed in Example 3.8 contains $a_0^3b_0^2c_0c_2$, which lies in the
+    initial ideal (19).  The printed list is the anti-diagonal one (with its seventh entry
+    $a_0^3b_0^2c_2^2$ misprinted for $a_0^3b_0^2c_3^2$):
+  Example
+    distort(a^3*b^2*c^2, {1,2,3}, ScrollOrder => "AntiDiagonal")
+    distort(a^3*b^2*c^2, {1,2,3})
+  Text
+    Asking for a distortion beyond the smallest weight is an error.
+SeeAlso
+  distortionIdeal
+  scrollIdeal
+///
+
+doc ///
+Key
+  distortionIdeal
+  (distortionIdeal, Ideal, List)
+  [distortionIdeal, Strategy]
+  [distortionIdeal, Variable]
+  [distortionIdeal, ScrollOrder]
+  [distortionIdeal, MinimalGenerators]
+Headline
+  the prime ideal of the distortion variety X_[u]
+Usage
+  distortionIdeal(I, u)
+Inputs
+  I:Ideal
+    the homogeneous (prime) ideal of $X \subset \mathbb{P}^n$ in a polynomial ring over a field
+  u:List
+    a distortion vector in $\mathbb{N}^{n+1}$ or a configuration of exponent sets in $\mathbb{N}^r$
+  Strategy => String
+    {\tt "Groebner"} (Theorem 3.10), {\tt "Eliminate"} (elimination of the graph of (10) or (20)),
+    or {\tt "Iterated"} (Proposition 4.2).  By default {\tt "Groebner"} for a vector, {\tt "Iterated"}
+    for a configuration satisfying Proposition 4.2, {\tt "Eliminate"} otherwise.
+  Variable => Symbol
+    see @TO distortionRing@
+  ScrollOrder => String
+    the scroll order used for the distortions, see @TO distort@
+  MinimalGenerators => Boolean
+    whether to @TO trim@ the result
+Outputs
+  :Ideal
+    in @TO distortionRing@{\tt (ring I, u)}
+Description
+  Text
+    Theorem 3.10: the ideal of $X_{[u]}$ is generated by the quadrics of $\mathcal{S}_u$ and the
+    distortions of the reduced Gröbner basis of $X$ for a term order refining $-u$.  No
+    elimination is needed.  Example 2.5: the variety $G''_{[v]}$ of the $f+E+\lambda$ problem has
+    degree 23 and 3 quadrics, 2 cubics and 5 quartics as generators.
+  Example
+    X = twoViewModel "G''"
+    v = distortionConfiguration "f+E+lambda"
+    J = distortionIdeal(X, v);
+    dim J - 1, degree J
+    tally apply(flatten entries gens J, g -> first degree g)
+  Text
+    Multi-parameter configurations whose sets are order ideals decompose into one-parameter steps
+    (Proposition 4.2).  Example 4.1 has no such decomposition and is computed by elimination:
+  Example
+    R = QQ[x,y,z];
+    U = {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}};
+    K = distortionIdeal(ideal(x^2 + y^2 - z^2), U)
+    dim K - 1, degree K
+  Text
+    Finding: for Example 3.12 (two random quartic surfaces in $\mathbb{P}^3$, $u = (2,3,4,4)$) this
+    function and elimination both give 103 minimal generators of degree at most 7 in
+    $\mathbb{P}^{16}$, and the initial ideal for $-u$ has 5 generators of degree at most 7; the paper
+    prints 51, 133 and 32 and places the surface in $\mathbb{P}^{12}$.
+SeeAlso
+  distort
+  distortionDegree
+  iteratedSteps
+///
+
+doc ///
+Key
+  distortionDegree
+  (distortionDegree, Ideal, List)
+  (distortionDegree, RingElement, List)
+Headline
+  the degree of X_[u] without elimination (Theorem 3.2, Example 3.4)
+Usage
+  distortionDegree(I, u)
+  distortionDegree(psi, u)
+Inputs
+  I:Ideal
+    homogeneous ideal of $X$
+  psi:RingElement
+    a homogeneous polynomial defining a hypersurface
+  u:List
+    a distortion vector, or a configuration satisfying Proposition 4.2
+Outputs
+  :ZZ
+Description
+  Text
+    Formula (17): $\deg X_{[u]} = \sum_j u_j \deg(\mathrm{in}_{-u}(X) : x_j^\infty)$, the maximum of
+    $u$ on the Chow polytope of $X$.  For an iterated configuration the intermediate ideals come from
+    Theorem 3.10 and the last step from (17).  Example 3.5, the essential variety:
+  Example
+    E = twoViewModel "E";
+    distortionDegree(E, {0,0,1,0,0,1,1,1,2})
+    distortionDegree(E, distortionConfiguration "lambda1+E+lambda2")
+  Text
+    For a hypersurface $V(\psi)$ of degree $d$, formula (18) gives $d|u| - \Psi(u)$, $\Psi$ the
+    min-plus tropicalization of $\psi$:
+  Example
+    F = twoViewModel "F";
+    distortionDegree(F_0, {0,0,1,0,0,1,1,1,2})
+SeeAlso
+  chowPoint
+  degreeBound
+///
+
+doc ///
+Key
+  chowPoint
+  (chowPoint, MonomialIdeal)
+  (chowPoint, Ideal)
+Headline
+  the Chow point of a monomial ideal
+Usage
+  chowPoint M
+Inputs
+  M:MonomialIdeal
+Outputs
+  :List
+    whose $j$-th entry is the degree of $M : x_j^\infty$ (0 for the unit ideal)
+Description
+  Text
+    By the proof of Theorem 3.2 this is $\sum \mu_\sigma (e_{i_0} + \dots + e_{i_{n-c}})$, summed over
+    the top-dimensional coordinate subspaces of $V(M)$ with their multiplicities.
+  Example
+    R = QQ[a,b,c];
+    chowPoint monomialIdeal(a^2, a*b)
+SeeAlso
+  distortionDegree
+///
+
+doc ///
+Key
+  degreeBound
+  (degreeBound, Ideal, List)
+Headline
+  the upper bound of Proposition 3.1 for deg X_[u]
+Usage
+  degreeBound(I, u)
+Inputs
+  I:Ideal
+  u:List
+    a distortion vector (in any order), or a configuration satisfying Proposition 4.2
+Outputs
+  :ZZ
+    $\deg X \cdot (u_c + \dots + u_n)$ for $u$ sorted increasingly, $c = \mathrm{codim}\, X$; for a
+    configuration, Proposition 3.1 applied once per step of Proposition 4.2 (Table 2, Example 4.3)
+Description
+  Example
+    E = twoViewModel "E";
+    degreeBound(E, distortionConfiguration "E+lambda")
+    degreeBound(E, distortionConfiguration "lambda1+E+lambda2")
+SeeAlso
+  attainsDegreeBound
+  distortionDegree
+///
+
+doc ///
+Key
+  attainsDegreeBound
+  (attainsDegreeBound, Ideal, List)
+Headline
+  Corollary 3.3: whether deg X_[u] equals the bound of Proposition 3.1
+Usage
+  attainsDegreeBound(I, u)
+Inputs
+  I:Ideal
+  u:List
+    a distortion vector
+Outputs
+  :Boolean
+    whether $V(\mathcal{L}_u) \cap X = \emptyset$
+Description
+  Text
+    The generic linear forms of $\mathcal{L}_u$ get random coefficients from the coefficient field,
+    so the answer is probabilistic.  Example 2.1: the line $V(\lambda a + \mu b + \nu c)$ has a distortion
+    surface of degree 5 (the bound) exactly when $\lambda \neq 0$.
+  Example
+    R = QQ[a,b,c];
+    attainsDegreeBound(ideal(a + b + c), {1,2,3})
+    attainsDegreeBound(ideal(b + c), {1,2,3})
+SeeAlso
+  degreeBound
+///
+
+doc ///
+Key
+  isIteratedConfiguration
+  (isIteratedConfiguration, List)
+Headline
+  Proposition 4.2: is a distortion a succession of one-parameter distortions?
+Usage
+  isIteratedConfiguration U
+Inputs
+  U:List
+    a configuration
+Outputs
+  :Boolean
+Description
+  Example
+    isIteratedConfiguration distortionConfiguration "lambda1mu1+E+lambda2mu2"
+    isIteratedConfiguration {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}}
+SeeAlso
+  iteratedSteps
+///
+
+doc ///
+Key
+  iteratedSteps
+  (iteratedSteps, List)
+Headline
+  the one-parameter steps of Proposition 4.2
+Usage
+  iteratedSteps U
+Inputs
+  U:List
+    a configuration satisfying Proposition 4.2
+Outputs
+  :List
+    the vectors $v, w, \dots$ with $X_{[u]} = (X_{[v]})_{[w]} \dots$; the $k$-th has one entry per
+    coordinate after $k-1$ steps
+Description
+  Text
+    Example 4.3: for the two-parameter configuration of (21), $v = (0,0,1,0,0,1,0,0,1)$ and
+    $w = (0,0,(0,0),0,0,(0,0),1,1,(1,1))$.
+  Example
+    iteratedSteps distortionConfiguration "lambda1+F+lambda2"
+SeeAlso
+  isIteratedConfiguration
+  distortionIdeal
+///
+
+doc ///
+Key
+  twoViewModel
+  (twoViewModel, String)
+  [twoViewModel, CoefficientRing]
+  symbol twoViewModelNames
+Headline
+  the two-view models F, E, G, G', G'' of the paper
+Usage
+  twoViewModel name
+Inputs
+  name:String
+    one of @TO "twoViewModelNames"@ or a descriptor such as {\tt "f+E+lambda"}
+  CoefficientRing => Ring
+Outputs
+  :Ideal
+    in $k[x_{11},\dots,x_{33}]$
+Description
+  Text
+    {\tt "F"}: fundamental matrices ($\det x$); {\tt "E"}: essential matrices (the ten Demazure cubics);
+    {\tt "G"}: $\{x : kxk \in E\}$, $k = \mathrm{diag}(f,f,1)$, computed by the paper's code
+    (Example 2.3); {\tt "G'"}: $\{x : xk \in E\}$ (the code of Example 2.4); {\tt "G''"}: the transpose
+    of $G'$.  A descriptor names the model through its focal lengths: {\tt f} on the right
+    (columns, camera $U_1$ of (6)) gives $G'$, on the left $G''$, on both sides $G$.
+  Example
+    twoViewModelNames
+    G = twoViewModel "G";
+    dim G - 1, degree G, apply(flatten entries gens G, g -> first degree g)
+    twoViewModel "f+E+lambda" == twoViewModel "G''"
+  Text
+    Finding: the maximal minors of the matrix (13), printed for $G'$ in Example 2.4, define $G''$,
+    the transpose of the variety computed by the code of Example 2.4.  Section 5 uses (13) for
+    $G''$, and Table 1's degrees (19 for $E+f\lambda$, 23 for $f+E+\lambda$) agree with the code.
+  Example
+    use ring G;
+    M = matrix{{x11,x12,x13,x21*x31+x22*x32+x23*x33},{x21,x22,x23,-x11*x31-x12*x32-x13*x33},{x31,x32,x33,0}};
+    minors(3, M) == twoViewModel "G''"
+SeeAlso
+  distortionConfiguration
+///
+
+doc ///
+Key
+  distortionConfiguration
+  (distortionConfiguration, String)
+  symbol twoViewDescriptors
+Headline
+  the distortion of a two-view descriptor such as "lambda+E+flambda"
+Usage
+  distortionConfiguration desc
+Inputs
+  desc:String
+    {\tt left+X+right} with {\tt X} = {\tt F} or {\tt E}; each side a word in {\tt f, lambda, lambda1,
+    lambda2, mu1, mu2} (or {\tt λ, μ})
+Outputs
+  :List
+    a distortion vector for one parameter, otherwise a configuration indexed by
+    $x_{11}, x_{12}, \dots, x_{33}$
+Description
+  Text
+    Derived from the epipolar constraints (6), (21), (22): in $(U_2, g_2)^T x (U_1, g_1)$ the entry
+    $x_{ij}$ is multiplied by the $i$-th entry of the left vector and the $j$-th of the right one.  The
+    right side of a descriptor acts on the last column, the left side on the last row.  A parameter
+    $\lambda$ multiplies $\|U\|^2$, $\mu$ multiplies $\|U\|^4$.  Coordinates of $\mathbb{N}^r$ are ordered
+    by that power, then right side before left.  With this rule the configurations of (21) and (22)
+    come out as printed, except that (22) prints $(1,0,1,0), (0,1,0,1)$ in $u_{33}$ where the
+    product of $(1 + \lambda_1 \|U_1\|^2 + \mu_1 \|U_1\|^4)$ and $(1 + \lambda_2 \|U_2\|^2 + \mu_2 \|U_2\|^4)$
+    gives $(1,1,0,0), (0,0,1,1)$.
+  Example
+    distortionConfiguration "lambda+F+lambda"
+    distortionConfiguration "f+E+lambda"
+    distortionConfiguration "lambda1+F+lambda2"
+    #twoViewDescriptors
+SeeAlso
+  twoViewModel
+  distortionIdeal
+///

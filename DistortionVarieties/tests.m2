@@ -1,0 +1,239 @@
+-- tests.m2: fast TEST blocks (each runs in a fresh M2 process under check).
+-- Longer reproductions (all rows of Tables 1-3) run in the driver, not here.
+
+-- Example 2.1 and Lemma 3.6: the scroll, its minors are a Groebner basis for the diagonal
+-- (= lexicographic) order and the initial ideal is (19), squarefree.
+TEST ///
+I = scrollIdeal {1,2,3};
+S = ring I;
+assert(numgens I == 15 and dim I - 1 == 3 and degree I == 6);
+assert(apply(gens S, toString) == {"a_0", "a_1", "b_0", "b_1", "b_2", "c_0", "c_1", "c_2", "c_3"});
+L = newRing(S, MonomialOrder => Lex);
+IL = sub(I, L);
+inI = monomialIdeal leadTerm IL;
+assert(inI == monomialIdeal leadTerm gens gb IL);  -- the minors are a Groebner basis
+use L;
+assert(inI == monomialIdeal(a_0*b_1, a_0*b_2, a_0*c_1, a_0*c_2, a_0*c_3, b_0*b_2, b_0*c_1, b_0*c_2, b_0*c_3,
+        b_1*c_1, b_1*c_2, b_1*c_3, c_0*c_2, c_0*c_3, c_1*c_3));
+assert all(flatten entries gens inI, m -> all(first exponents m, e -> e <= 1));
+///
+
+-- Lemma 3.6 for random vectors u (unsorted, with zeros): a Groebner basis for the diagonal
+-- (Lex) order with squarefree initial ideal; for GRevLex (anti-diagonal) still a Groebner
+-- basis, but the initial ideal contains squares such as c_1^2
+
+TEST ///
+setRandomSeed 36;
+for t to 5 do (
+    u := apply(4, i -> random 4);
+    if all(u, x -> x == 0) then u = {0,1,0,2};
+    I := scrollIdeal u;
+    assert(numgens I == binomial(sum u, 2) and degree I == sum u and dim I - 1 == #u);
+    for ord in {Lex, GRevLex} do (
+        L := newRing(ring I, MonomialOrder => ord);
+        IL := sub(I, L);
+        inI := monomialIdeal leadTerm IL;
+        assert(inI == monomialIdeal leadTerm gens gb IL);
+        squarefree := all(flatten entries gens inI, m -> all(first exponents m, e -> e <= 1));
+        assert(squarefree == (ord === Lex or all(u, x -> x <= 1)))));
+///
+
+-- Example 3.9 (diagonal order) and Example 3.8 (its printed list is the anti-diagonal order)
+TEST ///
+R = QQ[a,b,c];
+D = distort(a^6 + a^2*b^2*c^2, {1,2,3});
+S = ring D#0; use S;
+assert(D#0 == a_0^6 + a_0^2*b_0^2*c_0^2);
+assert(D#1 == a_0^5*a_1 + a_0*a_1*b_0^2*c_0^2);
+assert(D#5 == a_0*a_1^5 + a_1^2*b_1*b_2*c_0^2);
+assert(D#6 == a_1^6 + a_1^2*b_2^2*c_0^2);
+use R;
+A = distort(a^3*b^2*c^2, {1,2,3}, ScrollOrder => "AntiDiagonal");
+use S;
+assert(#A == 14);
+assert(A == {a_0^3*b_0^2*c_0^2, a_0^3*b_0^2*c_0*c_1, a_0^3*b_0^2*c_0*c_2, a_0^3*b_0^2*c_0*c_3,
+        a_0^3*b_0^2*c_1*c_3, a_0^3*b_0^2*c_2*c_3, a_0^3*b_0^2*c_3^2, a_0^3*b_0*b_1*c_3^2,
+        a_0^3*b_0*b_2*c_3^2, a_0^3*b_1*b_2*c_3^2, a_0^3*b_2^2*c_3^2, a_0^2*a_1*b_2^2*c_3^2,
+        a_0*a_1^2*b_2^2*c_3^2, a_1^3*b_2^2*c_3^2});
+use R;
+assert(try (distort(a^6 + b^6, 7, {1,2,3}); false) else true);
+///
+
+-- Lemma 3.7: the combinatorial distortion is the normal form modulo the scroll ideal
+-- (lexicographic order = diagonal, GRevLex = anti-diagonal), for random monomials and u
+TEST ///
+debug DistortionVarieties;
+setRandomSeed 37;
+for t to 3 do (
+    u := apply(3, i -> random 4); if all(u, x -> x == 0) then u = {1,0,2};
+    I := scrollIdeal u; S := ring I;
+    for ordpair in {("Diagonal", Lex), ("AntiDiagonal", GRevLex)} do (
+        L := newRing(S, MonomialOrder => ordpair#1);
+        G := gb sub(I, L);
+        for s to 5 do (
+            nu := apply(3, k -> random 4);
+            for i from 0 to sum(3, k -> nu#k * u#k) do (
+                m := L_(distortExponent(nu, i, u, ordpair#0));
+                -- any monomial over x^nu lambda^i: put the weight greedily, then reduce
+                assert(m % G == m)))));
+///
+
+-- Example 1.1: F_[u] has degree 16, 15 quadrics and the three cubics (3)
+TEST ///
+F = twoViewModel "F";
+u = distortionConfiguration "lambda+F+lambda";
+assert(u == {0,0,1,0,0,1,1,1,2});
+J = distortionIdeal(F, u);
+assert(dim J - 1 == 8 and degree J == 16);
+assert(tally apply(flatten entries gens J, g -> first degree g) === tally join(15:2, 3:3));
+S = ring J; use S;
+-- the paper's names: x_ij = x_ij_0, y_ij = x_ij_1, z33 = x33_2
+X11 = x11_0; X12 = x12_0; X13 = x13_0; X21 = x21_0; X22 = x22_0; X23 = x23_0;
+X31 = x31_0; X32 = x32_0; X33 = x33_0;
+Y13 = x13_1; Y23 = x23_1; Y31 = x31_1; Y32 = x32_1; Y33 = x33_1; Z33 = x33_2;
+H = matrix{{X13,X23,X31,X32,X33,Y33},{Y13,Y23,Y31,Y32,Y33,Z33}};
+cubics = ideal(X11*X22*X33 - X11*X23*X32 - X12*X21*X33 + X12*X23*X31 + X13*X21*X32 - X13*X22*X31,
+    X13*X22*Y31 - X12*X23*Y31 - X13*X21*Y32 + X11*X23*Y32 + X12*X21*Y33 - X11*X22*Y33,
+    X22*Y13*Y31 - X12*Y23*Y31 - X21*Y13*Y32 + X11*Y23*Y32 + X12*X21*Z33 - X11*X22*Z33);
+assert(J == minors(2, H) + cubics);
+assert(J == distortionIdeal(F, u, Strategy => "Eliminate"));
+assert(distortionDegree(F, u) == 16 and distortionDegree(F_0, u) == 16 and degreeBound(F, u) == 18);
+///
+
+-- the two-view models (Examples 1.1, 2.2-2.5) and matrix (13)
+TEST ///
+deg = I -> (dim I - 1, degree I, sort apply(flatten entries gens I, g -> first degree g));
+assert(deg twoViewModel "F" == (7, 3, {3}));
+assert(deg twoViewModel "E" == (5, 10, toList(10:3)));
+assert(deg twoViewModel "G" == (6, 15, {3, 5}));
+assert(deg twoViewModel "G'" == (6, 9, {3, 4, 4, 4}));
+assert(deg twoViewModel "G''" == (6, 9, {3, 4, 4, 4}));
+R = ring twoViewModel "F"; use R;
+M = matrix{{x11,x12,x13,x21*x31+x22*x32+x23*x33},{x21,x22,x23,-x11*x31-x12*x32-x13*x33},{x31,x32,x33,0}};
+assert(minors(3, M) == twoViewModel "G''");
+assert(minors(3, M) != twoViewModel "G'");
+assert(twoViewModel "f+E+lambda" === twoViewModel "G''");
+assert(twoViewModel "lambdaf+E+flambda" === twoViewModel "G");
+assert(twoViewModel "E+flambda" === twoViewModel "G'");
+assert(twoViewModel "λ₁+E+fλ₂" === twoViewModel "G'");
+///
+
+-- Table 1: Theorem 3.2 (formula 17), degree of the Theorem 3.10 ideal and of the eliminated
+-- ideal agree, and the ideals agree; Proposition 3.1 bounds
+TEST ///
+for d in take(twoViewDescriptors, 9) do (
+    X := twoViewModel d; u := distortionConfiguration d;
+    J := distortionIdeal(X, u);
+    assert(J == distortionIdeal(X, u, Strategy => "Eliminate"));
+    assert(dim J - 1 == dim X and distortionDegree(X, u) == degree J);
+    assert(degreeBound(X, u) >= degree J));
+E = twoViewModel "E";
+assert(degree distortionIdeal(E, {0,0,1,0,0,1,1,1,2}) == 52);
+assert(degreeBound(E, {0,0,1,0,0,1,1,1,2}) == 60);
+///
+
+-- Table 2: the two-parameter configuration (21), Prop 4.2 steps (Example 4.3), the
+-- iterated ideal equals the eliminated one, iterated degree = degree of the ideal
+TEST ///
+U = distortionConfiguration "lambda1+F+lambda2";
+assert(U#2 == {{0,0},{1,0}} and U#6 == {{0,0},{0,1}} and U#8 == {{0,0},{1,0},{0,1},{1,1}});
+assert(iteratedSteps U == {{0,0,1,0,0,1,0,0,1}, {0,0,0,0,0,0,0,0,1,1,1,1}});
+C = cayleyIdeal U;
+assert(dim C - 1 == 10 and degree C == 10 and numgens C == 11 and all(flatten entries gens C, g -> first degree g == 2));
+for d in take(drop(twoViewDescriptors, 9), 4) do (
+    X := twoViewModel d; U := distortionConfiguration d;
+    J := distortionIdeal(X, U);
+    assert(J == distortionIdeal(X, U, Strategy => "Eliminate"));
+    assert(dim J - 1 == dim X + 1 and distortionDegree(X, U) == degree J);
+    assert(degreeBound(X, U) == 12 * degree X));
+///
+
+-- random inputs: points, curves, complete intersections and random u; three ways agree
+TEST ///
+setRandomSeed 2024;
+R = ZZ/32003[x_0..x_3];
+inputs = {ideal(random(1,R), random(1,R), random(1,R)), ideal(random(1,R), random(2,R)),
+    ideal(random(2,R), random(2,R)), ideal random(3,R), ideal(x_0*x_1 - x_2*x_3)};
+for I in inputs do for t to 1 do (
+    u := apply(4, i -> random 3); if all(u, x -> x == 0) then u = {0,0,1,2};
+    J := distortionIdeal(I, u);
+    assert(J == distortionIdeal(I, u, Strategy => "Eliminate"));
+    assert(degree J == distortionDegree(I, u));
+    assert(degree J <= degreeBound(I, u));
+    -- Corollary 3.3
+    assert(attainsDegreeBound(I, u) == (degree J == degreeBound(I, u))));
+///
+
+-- Example 3.4, formula (18), against Theorem 3.2 for random hypersurfaces and u
+TEST ///
+setRandomSeed 34;
+R = QQ[x_0..x_3];
+B = flatten entries basis(3, R);
+for t to 5 do (
+    -- sparse cubics, whose Newton polytopes are not the full simplex
+    psi := sum(3, k -> random(1, 9) * B#(random(#B)));
+    u := apply(4, i -> random 4); if all(u, x -> x == 0) then u = {1,0,0,0};
+    assert(distortionDegree(psi, u) == distortionDegree(ideal psi, u));
+    assert(distortionDegree(psi, u) == degree distortionIdeal(ideal psi, u)));
+///
+
+-- Example 2.1: distortions of plane curves and points for u = (1,2,3)
+TEST ///
+setRandomSeed 21;
+R = QQ[a,b,c]; u = {1,2,3};
+for d from 2 to 3 do (
+    J := distortionIdeal(ideal random(d, R), u);
+    assert(dim J - 1 == 2 and degree J == 5 * d);
+    assert(tally apply(flatten entries gens J, g -> first degree g) === tally join(15:2, (d+1):d)));
+assert(apply({a + 2*b + 3*c, b + 3*c, c}, l -> degree distortionIdeal(ideal l, u)) == {5, 4, 3});
+assert(apply({ideal(b - a, c - 2*a), ideal(c, b - a)}, P -> degree distortionIdeal(P, u)) == {3, 2});
+///
+
+-- Example 4.1: a threefold of degree 10 with the four printed generators
+TEST ///
+R = QQ[x,y,z];
+U = {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}};
+assert(not isIteratedConfiguration U);
+J = distortionIdeal(ideal(x^2 + y^2 - z^2), U);
+assert(dim J - 1 == 3 and degree J == 10);
+S = ring J; use S;
+a0 = x_(0,0); a1 = x_(0,1); b0 = y_(0,0); b1 = y_(1,0); c0 = z_(2,2); c1 = z_(1,1);
+assert(J == ideal(a0*b0*c0 - a1*b1*c1, a0^2*c0^2 + b0^2*c0^2 - c1^4,
+        a0^2*a1*b1*c0 + a1*b0^2*b1*c0 - a0*b0*c1^3, a0^2*a1^2*b1^2 + a1^2*b0^2*b1^2 - a0^2*b0^2*c1^2));
+assert(cayleyIdeal(R, U) == ideal(a0*b0*c0 - a1*b1*c1));
+///
+
+-- the Cayley variety is the distortion of P^n; for vectors it is the scroll
+TEST ///
+assert(cayleyIdeal {1,2,3} == scrollIdeal {1,2,3});
+R = QQ[x,y,z];
+U = {{{0},{2}}, {{0},{1},{3}}, {{1}}};
+assert(cayleyIdeal(R, U) == distortionIdeal(ideal(0_R), U, Strategy => "Eliminate"));
+assert(entries cayleyMatrix U == {{1,1,0,0,0,0},{0,0,1,1,1,0},{0,0,0,0,0,1},{0,2,0,1,3,1}});
+///
+
+-- bad input: each documented error
+TEST ///
+R = QQ[x,y,z];
+I = ideal(x*y - z^2);
+fails = f -> try (f(); false) else true;
+assert fails(() -> distortionIdeal(I, {1,2}));                    -- wrong length
+assert fails(() -> distortionIdeal(I, {1,-2,0}));                 -- negative entry
+assert fails(() -> distortionIdeal(I, {1,1/2,0}));                -- non-integer entry
+assert fails(() -> distortionIdeal(I, {0,0,0}));                  -- zero vector
+assert fails(() -> distortionIdeal(I, {}));                       -- empty
+assert fails(() -> distortionIdeal(I, {{{0}}, {}, {{1}}}));       -- empty exponent set
+assert fails(() -> distortionIdeal(I, {{{0}}, {{0,1}}, {{1}}}));  -- mixed length r
+assert fails(() -> distortionIdeal(ideal(x*y - z), {0,1,1}));     -- not homogeneous
+assert fails(() -> distortionIdeal(I, {0,1,1}, Strategy => "Magic"));
+assert fails(() -> distortionIdeal(I, {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}}, Strategy => "Iterated"));
+assert fails(() -> distortionIdeal(I, {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}}, Strategy => "Groebner"));
+assert fails(() -> distortionDegree(ideal(x*y - z), {0,1,1}));
+assert fails(() -> degreeBound(I, {1,2,3,4}));
+assert fails(() -> twoViewModel "H");
+assert fails(() -> distortionConfiguration "lambda+H+lambda");
+assert fails(() -> distortionConfiguration "f+F+lambda");
+assert fails(() -> distortionConfiguration "F");
+assert fails(() -> scrollIdeal {{{0,0}}, {{0,0},{1,0}}});
+assert fails(() -> distort(x^2, 0, {1,2,3,4}));
+///
