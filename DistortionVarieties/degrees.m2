@@ -15,7 +15,9 @@ chowPoint Ideal := List => M -> (
     chowPoint monomialIdeal M)
 
 -- formula (17) for a one-parameter vector u
-saturationDegree = (I, u) -> sum(#u, j -> u#j * (chowPoint weightedInitialIdeal(I, u))#j)
+saturationDegree = (I, u) -> (
+    c := chowPoint weightedInitialIdeal(I, u);
+    sum(#u, j -> u#j * c#j))
 
 projectiveDimension = I -> dim I - 1
 

@@ -1,0 +1,50 @@
+# Algebraic vision: Macaulay2 packages DistortionVarieties and RigidMultiview, Python driver.
+#   make reproduce-tables   recompute the papers' tables into tables/reproduced/ (PROFILE=quick|full)
+#   make test               Macaulay2 TESTs (one process each), documentation examples, pytest
+#   make bench              strategies against plain elimination, as ratios
+#   make deps               Macaulay2, gfan, 4ti2 from Debian; the driver with its test extras
+
+SHELL   := /bin/bash
+PYTHON  ?= python3
+PROFILE ?= quick
+SUDO    := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+STAMP   := build/.deps-python
+
+.PHONY: deps deps-system deps-python test test-m2 test-python reproduce-tables bench clean
+
+deps: deps-system deps-python
+
+deps-system:
+	@if ! command -v M2 >/dev/null || ! command -v gfan >/dev/null || ! command -v 4ti2-markov >/dev/null; then \
+	  echo "make deps: installing Macaulay2, gfan and 4ti2 from Debian ..."; \
+	  $(SUDO) apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq macaulay2 gfan 4ti2 >/dev/null; \
+	fi
+
+deps-python: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@echo "make deps: installing the Python driver (editable, with test extras) ..."
+	@$(PYTHON) -m pip install -q --disable-pip-version-check --root-user-action=ignore -e '.[test]'
+	@mkdir -p build && touch $@
+
+test: deps
+	@status=0; \
+	$(PYTHON) tests/m2check.py || status=1; \
+	$(PYTHON) -m pytest -q tests || status=1; \
+	exit $$status
+
+test-m2: deps
+	$(PYTHON) tests/m2check.py
+
+test-python: deps
+	$(PYTHON) -m pytest -q tests
+
+reproduce-tables: deps
+	$(PYTHON) -m driver reproduce --paper dv --profile $(PROFILE)
+
+bench: deps
+	$(PYTHON) -m driver bench --paper dv
+
+clean:
+	rm -rf build results .pytest_cache

@@ -1,0 +1,39 @@
+"""Where a result came from: commit, tool versions, profile, seeds, date."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import platform
+import subprocess
+import sys
+from typing import Any
+
+from . import REPO_ROOT
+from .m2run import gfan_version, m2_version
+
+
+def git_commit() -> str:
+    try:
+        head = subprocess.run(["git", "-C", str(REPO_ROOT), "rev-parse", "HEAD"],
+                              capture_output=True, text=True, timeout=30).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO_ROOT), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=30).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    if not head:
+        return "unknown"
+    return head + ("+uncommitted changes" if dirty else "")
+
+
+def provenance(profile: str, seeds: list[int], command: str) -> dict[str, Any]:
+    return {
+        "command": command,
+        "profile": profile,
+        "seeds": seeds,
+        "git_commit": git_commit(),
+        "m2_version": m2_version(),
+        "gfan_version": gfan_version(),
+        "python": sys.version.split()[0],
+        "machine": f"{platform.system()} {platform.machine()}",
+        "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+    }

@@ -1,0 +1,132 @@
+"""Cell-by-cell comparison with the papers and the Markdown report in tables/reproduced/."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .paperdata import Cell, PaperTable, resolve
+
+OK, BAD, MISSING = "✓", "✗", "—"
+
+
+@dataclass
+class Verdict:
+    cell: Cell
+    ours: list[Any]
+    note: str | None
+
+    @property
+    def status(self) -> str:
+        if not self.ours:
+            return MISSING
+        return OK if all(v == self.cell.paper for v in self.ours) else BAD
+
+
+def compare(table: PaperTable, computed: dict[str, Any], notes: dict[str, Any]) -> list[Verdict]:
+    cell_notes = notes.get("cells", {})
+    return [Verdict(c, resolve(computed, c.path, c.default), cell_notes.get(c.ident)) for c in table.cells]
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, list):
+        return json.dumps(v).replace(" ", "")
+    return str(v)
+
+
+def _ours(v: Verdict) -> str:
+    distinct = []
+    for x in v.ours:
+        if x not in distinct:
+            distinct.append(x)
+    if not distinct:
+        return "not computed"
+    text = " / ".join(_fmt(x) for x in distinct)
+    if len(v.ours) > 1:
+        text += f" ({len(v.ours)} seeds)" if len(distinct) == 1 else f" (differs across {len(v.ours)} seeds)"
+    return text
+
+
+def _mark(v: Verdict) -> str:
+    mark = v.status
+    if v.note:
+        mark += f" [{v.note}]"
+    return mark
+
+
+def render_table(table: PaperTable, verdicts: list[Verdict]) -> str:
+    """A grid: one line per printed row, each cell 'ours ✓' or 'ours ✗ (paper p)'."""
+    by_id = {v.cell.ident: v for v in verdicts}
+    cols = table.columns
+    lines = ["| row | " + " | ".join(c["label"] for c in cols) + " |",
+             "|---|" + "---|" * len(cols)]
+    for r in table.rows:
+        cells = []
+        for c in cols:
+            v = by_id[f"{table.name}/{r['key']}/{c['key']}"]
+            text = f"{_ours(v)} {_mark(v)}"
+            if v.status != OK:
+                text += f" (paper {_fmt(v.cell.paper)}{', blank' if v.cell.blank else ''})"
+            elif v.cell.blank:
+                text += " (blank)"
+            cells.append(text)
+        lines.append(f"| {r['label']} (`{r['key']}`) | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def render_cells(verdicts: list[Verdict]) -> str:
+    lines = ["| where | statement | paper | ours | |", "|---|---|---|---|---|"]
+    for v in verdicts:
+        lines.append(f"| {v.cell.row} | {v.cell.label} | {_fmt(v.cell.paper)} | {_ours(v)} | {_mark(v)} |")
+    return "\n".join(lines)
+
+
+def render_findings(used: set[str], notes: dict[str, Any]) -> str:
+    findings = notes.get("findings", {})
+    out = []
+    for key in sorted(used):
+        f = findings.get(key)
+        if f is None:
+            out.append(f"### [{key}]\n\n(no explanation recorded)\n")
+            continue
+        out.append(f"### [{key}] {f['title']}\n\n{f['text']}\n")
+        if f.get("session"):
+            out.append("Rerun (from the repository root, `M2 -q`):\n\n```m2\n" + f["session"].strip() + "\n```\n")
+    return "\n".join(out)
+
+
+def counts(verdicts: list[Verdict]) -> dict[str, int]:
+    res = {OK: 0, BAD: 0, MISSING: 0}
+    for v in verdicts:
+        res[v.status] += 1
+    return res
+
+
+def write_table_report(out_dir: Path, stem: str, table: PaperTable, verdicts: list[Verdict],
+                       notes: dict[str, Any], prov: dict[str, Any]) -> dict[str, int]:
+    body = render_table(table, verdicts) if table.rows else render_cells(verdicts)
+    used = {v.note for v in verdicts if v.note}
+    unexplained = [v for v in verdicts if v.status == BAD and not v.note]
+    c = counts(verdicts)
+    parts = [f"# {table.name}: {table.title}", "",
+             f"Source: `tables/paper/{table.source_file}` ({table.location}). "
+             f"Each cell shows our computed value and {OK} when it equals the printed one, "
+             f"{BAD} with the paper's value beside it when it does not. "
+             "Counts, degrees and Betti numbers are compared exactly.", ""]
+    for k, text in table.notes.items():
+        parts.append(f"Note ({k}): {text}")
+        parts.append("")
+    parts += [body, "",
+              f"**{c[OK]} {OK}, {c[BAD]} {BAD}, {c[MISSING]} not computed.**", ""]
+    if unexplained:
+        parts.append("Unexplained mismatches: " + ", ".join(f"`{v.cell.ident}`" for v in unexplained))
+        parts.append("")
+    if used:
+        parts += ["## Findings", "", render_findings(used, notes)]
+    parts += ["## Provenance", "", "```json", json.dumps(prov, indent=1), "```", ""]
+    (out_dir / f"{stem}.md").write_text("\n".join(parts))
+    return c

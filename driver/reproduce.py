@@ -1,0 +1,110 @@
+"""`avdriver reproduce`: recompute the papers' tables and write tables/reproduced/."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from . import REPO_ROOT
+from .errors import DriverError
+from .m2run import run_script
+from .paperdata import PAPER_DIR, load_notes, load_table
+from .provenance import provenance
+from .report import BAD, MISSING, OK, compare, write_table_report
+
+
+@dataclass(frozen=True)
+class Profile:
+    name: str
+    seeds: tuple[int, ...]
+    eliminate: bool
+    description: str
+
+
+PROFILES: dict[str, Profile] = {
+    "quick": Profile("quick", (1, 2), True,
+                     "every table row once (deterministic), random examples for 2 seeds; minutes on 2 cores"),
+    "full": Profile("full", tuple(range(1, 11)), True,
+                    "every table row once, random examples for 10 seeds"),
+}
+
+#: paper -> (M2 script, [(paper file stem, computed prefix)])
+PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
+    "dv": ("dv_tables.m2", [("dv-table1", "table1"), ("dv-table2", "table2"),
+                            ("dv-table3", "table3"), ("dv-examples", "examples")]),
+}
+
+
+def get_profile(name: str) -> Profile:
+    if name not in PROFILES:
+        raise DriverError(f"unknown profile {name!r}; expected one of {', '.join(PROFILES)}")
+    return PROFILES[name]
+
+
+def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, command: str,
+              log=print) -> dict[str, dict[str, int]]:
+    if paper not in PAPERS:
+        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(PAPERS)}")
+    profile = get_profile(profile_name)
+    script, tables = PAPERS[paper]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    spec = {"seeds": list(profile.seeds), "eliminate": profile.eliminate,
+            "tables": [prefix for _, prefix in tables]}
+    log(f"[{paper}] computing {', '.join(spec['tables'])} with M2 ({profile.name} profile: {profile.description}) ...")
+    t0 = time.monotonic()
+    computed = run_script(script, spec, timeout=timeout)
+    log(f"[{paper}] M2 finished in {time.monotonic() - t0:.0f} s")
+    prov = provenance(profile.name, list(profile.seeds), command)
+    prov["m2_script"] = f"driver/m2/{script}"
+    (out_dir / f"{paper}-computed.json").write_text(json.dumps({"provenance": prov, "computed": computed},
+                                                               indent=1, sort_keys=True))
+    notes = load_notes(paper)
+    summary: dict[str, dict[str, int]] = {}
+    for stem, _prefix in tables:
+        table = load_table(PAPER_DIR / f"{stem}.json", _prefix)
+        verdicts = compare(table, computed, notes)
+        summary[stem] = write_table_report(out_dir, stem, table, verdicts, notes, prov)
+        c = summary[stem]
+        log(f"[{paper}] {stem}: {c[OK]} {OK}  {c[BAD]} {BAD}  {c[MISSING]} not computed")
+    if "table3_printed_u33" in computed:
+        append_printed_u33(out_dir / "dv-table3.md", computed)
+    write_summary(out_dir, paper, summary, prov)
+    return summary
+
+
+def append_printed_u33(page: Path, computed: dict[str, Any]) -> None:
+    """Table 3 once more with u_33 exactly as printed in (22), to show which reading fits."""
+    lines = ["", "## Variant: u_33 as printed in (22)", "",
+             "(22) prints (1,0,1,0) and (0,1,0,1) in u_33, where the product of the two cameras' factors "
+             "gives (1,1,0,0) and (0,0,1,1). The table above uses the configuration derived from (22); "
+             "with the printed exponent sets the degrees (Proposition 4.2 + Theorem 3.2) would be:", "",
+             "| row | degree, derived u_33 | degree, printed u_33 |", "|---|---|---|"]
+    for desc, var in sorted(computed["table3_printed_u33"].items()):
+        lines.append(f"| `{desc}` | {computed['table3'][desc]['deg_Xu']} | {var['deg_Xu']} |")
+    lines.append("")
+    text = page.read_text()
+    marker = "## Provenance"
+    page.write_text(text.replace(marker, "\n".join(lines) + "\n" + marker, 1))
+
+
+def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]], prov: dict[str, Any]) -> None:
+    path = out_dir / "README.md"
+    rows = {}
+    if path.exists():  # keep the other papers' lines
+        for line in path.read_text().splitlines():
+            if line.startswith("| [") and "](" in line:
+                rows[line.split("]")[0][3:]] = line
+    for stem, c in summary.items():
+        rows[stem] = f"| [{stem}]({stem}.md) | {c[OK]} | {c[BAD]} | {c[MISSING]} | {prov['profile']} | {prov['date']} |"
+    text = ["# Reproduced tables", "",
+            "Written by `make reproduce-tables` (`avdriver reproduce`). Every number is computed by the",
+            "packages; the papers' numbers in `tables/paper/` are only compared against. A ✗ is a",
+            "disagreement, explained under Findings in its table's page with an M2 session to rerun.", "",
+            "| table | ✓ | ✗ | not computed | profile | date |", "|---|---|---|---|---|---|"]
+    text += [rows[k] for k in sorted(rows)]
+    text += ["", f"Last run: commit `{prov['git_commit']}`, {prov['m2_version'] and 'Macaulay2 ' + prov['m2_version']}, "
+             f"gfan {prov['gfan_version']}, seeds {prov['seeds']}.", ""]
+    path.write_text("\n".join(text))

@@ -1,0 +1,109 @@
+#!/usr/bin/env python3
+"""Run the Macaulay2 side of the test suite.
+
+For each package: every ``TEST ///`` block runs as ``check(k, pkg)`` in its own
+fresh M2 process, and the package is installed with ``installPackage`` into a
+temporary prefix with ``RunExamples => true`` so that every documentation
+example runs and a failing one fails the suite.  Prints one line per test and
+the closing line ``M2 check: N passed, N failed``; exits non-zero on failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+DEFAULT_PACKAGES = ["DistortionVarieties"]
+
+
+def m2() -> str:
+    exe = shutil.which("M2")
+    if exe is None:
+        sys.exit("m2check: Macaulay2 (M2) not found; run `make deps`")
+    return exe
+
+
+def load(pkg: str) -> str:
+    return f'needsPackage("{pkg}", FileName => "{REPO / (pkg + ".m2")}")'
+
+
+def run_m2(code: str, timeout: float, cwd: str) -> tuple[int, str]:
+    try:
+        proc = subprocess.run([m2(), "-q", "--stop", "--silent", "-e", code + "; exit 0"],
+                              capture_output=True, text=True, timeout=timeout, cwd=cwd)
+    except subprocess.TimeoutExpired as exc:
+        out = (exc.stdout or b"").decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+        return 124, out + f"\n(timed out after {timeout:g} s)"
+    return proc.returncode, proc.stdout + proc.stderr
+
+
+def count_tests(pkg: str, cwd: str) -> int:
+    rc, out = run_m2(load(pkg) + '; print("NTESTS=" | toString(#keys tests "' + pkg + '"))', 300, cwd)
+    for line in out.splitlines():
+        if line.startswith("NTESTS="):
+            return int(line.split("=")[1])
+    sys.exit(f"m2check: cannot load {pkg}:\n{out}")
+
+
+def run_test(pkg: str, k: int, timeout: float) -> tuple[str, int, bool, float, str]:
+    with tempfile.TemporaryDirectory(prefix=f"m2check-{pkg}-{k}-") as tmp:
+        t0 = time.monotonic()
+        rc, out = run_m2(load(pkg) + f'; check({k}, "{pkg}", Verbose => true)', timeout, tmp)
+        return pkg, k, rc == 0, time.monotonic() - t0, out
+
+
+def install_docs(pkg: str, timeout: float) -> tuple[bool, float, str]:
+    with tempfile.TemporaryDirectory(prefix=f"m2install-{pkg}-") as tmp:
+        t0 = time.monotonic()
+        code = (f'installPackage("{pkg}", FileName => "{REPO / (pkg + ".m2")}", InstallPrefix => "{tmp}/", '
+                'RunExamples => true, IgnoreExampleErrors => false, CheckDocumentation => true, MakeInfo => false)')
+        rc, out = run_m2(code, timeout, tmp)
+        ok = rc == 0
+        return ok, time.monotonic() - t0, out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("packages", nargs="*", default=DEFAULT_PACKAGES)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--timeout", type=float, default=600.0, help="per test, seconds")
+    ap.add_argument("--no-docs", action="store_true", help="skip installPackage with examples")
+    args = ap.parse_args()
+    passed = failed = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        jobs = [(pkg, k) for pkg in args.packages for k in range(count_tests(pkg, tmp))]
+    with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = [pool.submit(run_test, pkg, k, args.timeout) for pkg, k in jobs]
+        if not args.no_docs:
+            docs = {pool.submit(install_docs, pkg, 3 * args.timeout): pkg for pkg in args.packages}
+        for fut in futures:
+            pkg, k, ok, secs, out = fut.result()
+            print(f"{'PASSED' if ok else 'FAILED'} {pkg} TEST #{k} ({secs:.1f} s)", flush=True)
+            if ok:
+                passed += 1
+            else:
+                failed += 1
+                print("\n".join(out.strip().splitlines()[-40:]), flush=True)
+        if not args.no_docs:
+            for fut, pkg in docs.items():
+                ok, secs, out = fut.result()
+                print(f"{'PASSED' if ok else 'FAILED'} {pkg} installPackage with examples ({secs:.1f} s)", flush=True)
+                if ok:
+                    passed += 1
+                else:
+                    failed += 1
+                    print("\n".join(out.strip().splitlines()[-40:]), flush=True)
+    print(f"M2 check: {passed} passed, {failed} failed")
+    return 0 if failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

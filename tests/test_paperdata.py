@@ -1,0 +1,45 @@
+"""The paper tables are well-formed data and the comparison logic can fail."""
+
+import json
+
+from driver.paperdata import PAPER_DIR, load_notes, load_table, resolve
+from driver.report import BAD, MISSING, OK, compare, render_table
+
+
+def test_every_paper_file_loads_with_sources():
+    for path in sorted(PAPER_DIR.glob("*.json")):
+        data = json.loads(path.read_text())
+        assert data["paper"] and data["table"] and data["location"], path
+        table = load_table(path, "x")
+        assert table.cells, path
+
+
+def test_table1_has_nine_rows_and_seven_columns():
+    t = load_table(PAPER_DIR / "dv-table1.json", "table1")
+    assert len(t.rows) == 9 and len(t.columns) == 7 and len(t.cells) == 63
+
+
+def test_resolve_with_wildcards_and_defaults():
+    data = {"a": {"1": {"g": {"2": 5}}, "2": {"g": {}}}}
+    assert resolve(data, "a/*/g/2", default=0) == [5, 0]
+    assert resolve(data, "a/1/g/2") == [5]
+    assert resolve(data, "a/3/g/2") == []
+
+
+def test_compare_detects_mismatch_and_missing():
+    t = load_table(PAPER_DIR / "dv-table1.json", "table1")
+    row = {"n": 8, "N": 14, "dim_X": 7, "deg_X": 3, "dim_Xu": 8, "deg_Xu": 16, "degree_bound": 18}
+    computed = {"table1": {"lambda+F+lambda": row, "lambda+E+lambda": dict(row, deg_Xu=51)}}
+    verdicts = {v.cell.ident: v for v in compare(t, computed, {"cells": {}})}
+    assert verdicts["Table 1/lambda+F+lambda/deg_Xu"].status == OK
+    assert verdicts["Table 1/lambda+E+lambda/deg_Xu"].status == BAD
+    assert verdicts["Table 1/F+lambda/deg_Xu"].status == MISSING
+    md = render_table(t, list(verdicts.values()))
+    assert "51 ✗ (paper 52)" in md
+
+
+def test_every_note_points_to_a_finding():
+    notes = load_notes("dv")
+    assert set(notes["cells"].values()) <= set(notes["findings"])
+    for f in notes["findings"].values():
+        assert f["title"] and f["text"] and "needsPackage" in f["session"]
