@@ -27,8 +27,10 @@
 
 scrollOrders = {"Diagonal", "AntiDiagonal"}
 
--- exponent vector (of length |u| + n + 1) of the i-th distortion of x^nu, or null
-distortExponent = (nu, i, u, ord) -> (
+-- the i-th distortion of x^nu as a sparse exponent list {(j, e), ...} over the coordinates
+-- of P^N (block k occupies positions offset_k .. offset_k + u_k), or null if i > nu.u.
+-- Sparse, because a ring element is then a product of at most deg(x^nu) powers.
+distortSparse = (nu, i, u, offsets, ord) -> (
     n1 := #u;
     if i < 0 or i > sum(n1, k -> nu#k * u#k) then return null;
     w := new MutableList from (n1 : 0);
@@ -36,19 +38,26 @@ distortExponent = (nu, i, u, ord) -> (
     for k in (if ord == "Diagonal" then toList(0 .. n1 - 1) else reverse toList(0 .. n1 - 1)) do (
         m := min(rest, nu#k * u#k); w#k = m; rest = rest - m);
     flatten for k to n1 - 1 list (
-        e := new MutableList from (u#k + 1 : 0);
-        a := nu#k; uk := u#k; wk := w#k;
-        if a > 0 then (
-            if ord == "Diagonal" then (
-                s := wk // a; r := wk % a;
-                e#s = a - r;
-                if r > 0 then e#(s + 1) = r)
-            else if uk == 0 then e#0 = a
-            else (
-                b := wk // uk; rr := wk % uk;
-                if rr == 0 then (e#0 = a - b; e#uk = e#uk + b)
-                else (e#0 = a - b - 1; e#rr = 1; e#uk = e#uk + b)));
-        toList e))
+        a := nu#k; uk := u#k; wk := w#k; o := offsets#k;
+        if a == 0 then {}
+        else if ord == "Diagonal" then (
+            s := wk // a; r := wk % a;
+            if r > 0 then {(o + s, a - r), (o + s + 1, r)} else {(o + s, a)})
+        else if uk == 0 then {(o, a)}
+        else (
+            b := wk // uk; rr := wk % uk;
+            if rr == 0 then select({(o, a - b), (o + uk, b)}, p -> p#1 > 0)
+            else select({(o, a - b - 1), (o + rr, 1), (o + uk, b)}, p -> p#1 > 0))))
+
+blockOffsets = u -> prepend(0, accumulate(plus, 0, apply(u, x -> x + 1)))
+
+-- the same as a dense exponent vector (of length |u| + n + 1)
+distortExponent = (nu, i, u, ord) -> (
+    sp := distortSparse(nu, i, u, blockOffsets u, ord);
+    if sp === null then return null;
+    e := new MutableList from (sum u + #u : 0);
+    scan(sp, p -> e#(p#0) = e#(p#0) + p#1);
+    toList e)
 
 -- the largest i for which p_[i] exists: the smallest u-weight of a monomial of p
 maxDistortion = (p, u) -> min apply(exponents p, nu -> sum(#u, k -> nu#k * u#k))
@@ -58,12 +67,13 @@ distortInto = (fn, p, i, S, ord) -> (
     u := D#"system"#"vector";
     if p == 0 then return 0_S;
     kk := coefficientRing S;
+    offsets := blockOffsets u;
     sum(listForm p, (nu, c) -> (
-        e := distortExponent(nu, i, u, ord);
+        e := distortSparse(nu, i, u, offsets, ord);
         if e === null then
             error(fn | ": the distortion p_[" | toString i | "] does not exist: i must lie between 0 and the smallest u-weight "
                 | toString maxDistortion(p, u) | " of the monomials of p (Lemma 3.7)");
-        promote(c, kk) * S_e)))
+        promote(c, kk) * product(e, q -> S_(q#0)^(q#1)))))
 
 distort = method(Options => {ScrollOrder => "Diagonal", Variable => null})
 distort(RingElement, ZZ, List) := RingElement => o -> (p, i, u) -> (

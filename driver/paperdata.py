@@ -34,6 +34,7 @@ class Cell:
     path: str
     default: Any = _MISSING
     blank: bool = False
+    kind: str = "value"
 
     @property
     def ident(self) -> str:
@@ -63,7 +64,8 @@ def load_table(path: Path, prefix: str) -> PaperTable:
     if "cells" in data:  # examples: explicit paths
         for c in data["cells"]:
             row, _, column = c["key"].partition("/")
-            table.cells.append(Cell(table.name, row, column or "value", c["label"], c["value"], c["path"]))
+            table.cells.append(Cell(table.name, row, column or "value", c["label"], c["value"], c["path"],
+                                    kind=c.get("kind", "value")))
         return table
     for r in data["rows"]:
         for col in data["columns"]:
@@ -90,6 +92,21 @@ def resolve(data: Any, path: str, default: Any = _MISSING) -> list[Any]:
                 nxt.append(default)
         values = nxt
     return values
+
+
+def terms_present(printed: list[list[Any]], ours: list[list[Any]]) -> int:
+    """How many printed (sign, monomial) terms occur in our polynomial with that sign,
+    after fixing the global sign that matches most terms (a polynomial is defined up to sign)."""
+    coeff = {tuple(sorted((k, v) for k, v in mono.items())): c for c, mono in ours}
+
+    def hits(s: int) -> int:
+        n = 0
+        for sign, mono in printed:
+            c = coeff.get(tuple(sorted(mono.items())))
+            if c is not None and (c > 0) == ((sign == "+") == (s > 0)):
+                n += 1
+        return n
+    return max(hits(1), hits(-1))
 
 
 def load_notes(name: str) -> dict[str, Any]:

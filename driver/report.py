@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from .paperdata import Cell, PaperTable, resolve
+from .paperdata import Cell, PaperTable, resolve, terms_present
 
 OK, BAD, MISSING = "✓", "✗", "—"
 
@@ -27,7 +27,14 @@ class Verdict:
 
 def compare(table: PaperTable, computed: dict[str, Any], notes: dict[str, Any]) -> list[Verdict]:
     cell_notes = notes.get("cells", {})
-    return [Verdict(c, resolve(computed, c.path, c.default), cell_notes.get(c.ident)) for c in table.cells]
+    out = []
+    for c in table.cells:
+        ours = resolve(computed, c.path, c.default)
+        if c.kind == "terms":  # a printed list of terms: how many of them do we find?
+            ours = [terms_present(c.paper, o) for o in ours]
+            c = replace(c, paper=len(c.paper))
+        out.append(Verdict(c, ours, cell_notes.get(c.ident)))
+    return out
 
 
 def _fmt(v: Any) -> str:

@@ -43,3 +43,11 @@ def test_every_note_points_to_a_finding():
     assert set(notes["cells"].values()) <= set(notes["findings"])
     for f in notes["findings"].values():
         assert f["title"] and f["text"] and "needsPackage" in f["session"]
+
+
+def test_terms_present_counts_printed_terms_up_to_global_sign():
+    from driver.paperdata import terms_present
+    ours = [[1, {"11": 2}], [-3, {"12": 1, "13": 1}]]
+    assert terms_present([["-", {"11": 2}], ["+", {"12": 1, "13": 1}]], ours) == 2
+    assert terms_present([["+", {"11": 2}], ["+", {"12": 1, "13": 1}]], ours) == 1
+    assert terms_present([["+", {"22": 2}]], ours) == 0

@@ -104,6 +104,11 @@ if member("examples", wanted) then (
         "line_lambda_mu_zero" => degree distortionIdeal(ideal(c), u),
         "point_general" => degree distortionIdeal(ideal(b - 2*a, c - 3*a), u),
         "point_in_V(c)" => degree distortionIdeal(ideal(b - 2*a, c), u)};
+    -- Example 2.3: the quintic (12) of G, as a list of terms [coefficient, {variable: exponent}]
+    Gm := twoViewModel "G";
+    quintic := first select(flatten entries gens Gm, g -> first degree g == 5);
+    ex#"2.3" = new HashTable from {"quintic_terms" => apply(listForm quintic, (e, c) -> {lift(c, ZZ),
+        new HashTable from apply(select(#e, j -> e#j > 0), j -> substring(1, toString (ring Gm)_j) => e#j)})};
     -- Example 2.5: the scroll S_v
     Rv := ring twoViewModel "F";
     Sv := scrollIdeal(Rv, distortionConfiguration "F+lambda");
