@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-DEFAULT_PACKAGES = ["DistortionVarieties"]
+DEFAULT_PACKAGES = ["DistortionVarieties", "RigidMultiview"]
 
 
 def m2() -> str:

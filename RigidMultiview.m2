@@ -1,0 +1,35 @@
+-- -*- coding: utf-8 -*-
+-- RigidMultiview: the objects of Joswig, Kileel, Sturmfels, Wagner, "Rigid Multiview
+-- Varieties" (Int. J. Algebra Comput. 2016), computed from first principles.
+
+newPackage(
+    "RigidMultiview",
+    Version => "0.1.0",
+    Date => "December 12, 2026",
+    Authors => {{Name => "Algebraic Vision project"}},
+    Headline => "multiview and rigid multiview varieties of n cameras",
+    Keywords => {"Algebraic Geometry", "Commutative Algebra"},
+    AuxiliaryFiles => true,
+    DebuggingMode => false
+    )
+
+export {
+    -- cameras
+    "randomCameras", "focalPoints", "isGeneralPosition", "epipole", "Seed", "MaxAttempts",
+    -- rings, multiview ideal, triangulation
+    "multiviewRing", "rigidRing", "pointMatrices", "multiviewIdeal", "triangulationMatrix", "cramerPoint",
+    -- rigid multiview ideal
+    "rigidMultiviewIdeal", "distanceConstraint", "Constraint", "GroebnerStrategy", "ImageCoordinates",
+    -- generators and counts
+    "octicGenerators", "sixteenOctics", "Rows", "conjecturedGeneratorCount",
+    "multidegreeClasses", "formatClasses"
+    }
+
+load "./RigidMultiview/cameras.m2"
+load "./RigidMultiview/multiview.m2"
+load "./RigidMultiview/rigid.m2"
+load "./RigidMultiview/generators.m2"
+
+beginDocumentation()
+load "./RigidMultiview/docs.m2"
+load "./RigidMultiview/tests.m2"

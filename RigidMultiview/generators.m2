@@ -1,0 +1,84 @@
+-- generators.m2: explicit generators (Corollary 2, Theorem 7, Corollary 9), Conjecture 6, and
+-- multidegrees of minimal generators grouped into symmetry classes.
+
+-- Q(X, Y) with X, Y replaced by 4x1 matrices of polynomials
+substituteConstraint = (Q, Xv, Yv) -> (map(ring Xv, ring Q, flatten entries Xv | flatten entries Yv)) Q
+
+constraintFor = (fn, A, o) -> constraintOver(fn, o.Constraint, ring first A)
+
+-- Theorem 7 / Theorem 10: Q(cramer B_i^{j1k1}, cramer C_l^{j2k2}) for i, l in {1,2,3} and all
+-- pairs {j1<k1}, {j2<k2}: 9 binomial(n,2)^2 polynomials of degree class (dd0..ee0..)
+octicGenerators = method(Options => {Constraint => null, Rows => {1,2,3}})
+octicGenerators List := List => o -> A -> (
+    fn := "octicGenerators";
+    A = checkGeneralPosition(fn, A);
+    Q := constraintFor(fn, A, o);
+    R := rigidRing(#A, CoefficientRing => ring first A);
+    (U, V) := pointMatrices R;
+    pairs := subsets(toList(1 .. #A), 2);
+    flatten flatten flatten for p in pairs list for q in pairs list for i in o.Rows list for l in o.Rows list
+        substituteConstraint(Q, cramerPoint(triangulationMatrix(A, p#0, p#1, U), i),
+            cramerPoint(triangulationMatrix(A, q#0, q#1, V), l)))
+
+-- Corollary 9: the 16 polynomials Q(cramer B_i^{1a}, cramer C_k^{1b}), a, b in {2,3}, i, k in {1,2}
+sixteenOctics = method(Options => {Constraint => null})
+sixteenOctics List := List => o -> A -> (
+    fn := "sixteenOctics";
+    A = checkGeneralPosition(fn, A);
+    if #A < 3 then error(fn | ": Corollary 9 needs n >= 3 cameras, got " | toString(#A));
+    Q := constraintFor(fn, A, o);
+    R := rigidRing(#A, CoefficientRing => ring first A);
+    (U, V) := pointMatrices R;
+    flatten flatten flatten for a in {2,3} list for b in {2,3} list for i in {1,2} list for k in {1,2} list
+        substituteConstraint(Q, cramerPoint(triangulationMatrix(A, 1, a, U), i),
+            cramerPoint(triangulationMatrix(A, 1, b, V), k)))
+
+-- I_A(u) + I_A(v) inside the rigid ring
+multiviewSquare = A -> (
+    n := #A; kk := ring first A;
+    R := rigidRing(n, CoefficientRing => kk);
+    Iu := multiviewIdeal(A, CoefficientRing => kk, Variable => "u");
+    Iv := multiviewIdeal(A, CoefficientRing => kk, Variable => "v");
+    (map(R, ring Iu, take(gens R, 3 * n))) Iu + (map(R, ring Iv, drop(gens R, 3 * n))) Iv)
+
+-- Conjecture 6
+conjecturedGeneratorCount = method()
+conjecturedGeneratorCount ZZ := ZZ => n -> (
+    if n < 2 then error("conjecturedGeneratorCount: expected n >= 2 cameras, got " | toString n);
+    c := 4/9 * n^6 - 2/3 * n^5 + 1/36 * n^4 + 1/2 * n^3 + 1/36 * n^2 - 1/3 * n;
+    if denominator c != 1 then error "conjecturedGeneratorCount: the formula is not an integer here";
+    numerator c)
+
+-- Symmetry classes of multidegrees d = (d_u | d_v) in Z^(2n).  The paper's classes are orbits
+-- of (S_n x S_n) x| Z/2: the cameras may be permuted independently on the u and on the v
+-- side, and u and v may be swapped.  (Only with independent permutations do the printed
+-- classes and counts add up to 177 and 1176.)  The representative is the lexicographically
+-- largest element of the orbit.
+classRepresentative = d -> (
+    n := #d // 2;
+    a := rsort take(d, n); b := rsort drop(d, n);
+    max(a | b, b | a))
+
+classOrbit = d -> (
+    n := #d // 2;
+    us := unique permutations take(d, n); vs := unique permutations drop(d, n);
+    unique flatten flatten {apply(us, a -> apply(vs, b -> a | b)), apply(us, a -> apply(vs, b -> b | a))})
+
+multidegreeClasses = method()
+multidegreeClasses Ideal := List => J -> multidegreeClasses apply(flatten entries mingens J, degree)
+multidegreeClasses List := List => degs -> (
+    if #degs == 0 then return {};
+    if any(degs, d -> #d % 2 != 0) then error "multidegreeClasses: expected multidegrees in Z^(2n)";
+    T := tally degs;
+    reps := unique apply(keys T, classRepresentative);
+    reps = sort(reps, d -> {sum d, apply(d, x -> -x)});
+    apply(reps, r -> (
+        orbit := classOrbit r;
+        counts := apply(orbit, d -> if T#?d then T#d else 0);
+        new HashTable from {"class" => r, "count" => (if T#?r then T#r else 0), "orbit" => #orbit,
+            "total" => sum counts, "constant" => #unique counts == 1})))
+
+-- "(110000):1 (111000):1 ..." as the paper prints them
+formatClasses = method()
+formatClasses List := String => C -> demark(" ", apply(C, c -> "(" | concatenate apply(c#"class", toString) | "):"
+    | toString c#"count"))

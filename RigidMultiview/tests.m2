@@ -1,0 +1,132 @@
+-- tests.m2: fast TEST blocks (each in a fresh M2 process).  n = 3 and beyond run in the driver.
+
+-- cameras: seeded, general position, focal points, epipoles
+TEST ///
+A = randomCameras(4, Seed => 11);
+assert(A == randomCameras(4, Seed => 11));
+assert(A != randomCameras(4, Seed => 12));
+assert(isGeneralPosition A and all(A, a -> rank a == 3 and numrows a == 3 and numcols a == 4));
+F = focalPoints A;
+assert all(#A, i -> A#i * F#i == 0);
+assert(epipole(A, 1, 2) == A#0 * F#1);
+B = {matrix{{1,0,0,0},{0,1,0,0},{0,0,1,0}}, matrix{{0,1,0,0},{0,0,1,0},{0,0,0,1}},
+     matrix{{1,0,0,0},{0,0,1,0},{0,0,0,1}}, matrix{{1,0,0,1},{0,1,0,1},{0,0,1,1}}};
+assert isGeneralPosition B;
+-- focal points e_4, e_1, e_2 and (1,0,0,0)+...: make three collinear
+C = {matrix{{1,0,0,0},{0,1,0,0},{0,0,1,0}}, matrix{{0,1,0,0},{0,0,1,0},{0,0,0,1}}, matrix{{1,0,0,-1},{0,1,0,0},{0,0,1,0}}};
+assert(not isGeneralPosition C);
+Ap = randomCameras(3, Seed => 5, CoefficientRing => ZZ/101);
+assert(ring first Ap === ZZ/101 and isGeneralPosition Ap);
+///
+
+-- the multiview ideal: C(n,2) bilinear and C(n,3) trilinear minimal generators, n = 2..5,
+-- containing det B^{jk}; equal to the kernel of the multiview map
+TEST ///
+for n from 2 to 5 do (
+    A := randomCameras(n, Seed => n, CoefficientRing => ZZ/32003);
+    I := multiviewIdeal A;
+    assert(tally apply(flatten entries gens I, g -> sum degree g) === tally join(binomial(n,2):2, binomial(n,3):3));
+    U := pointMatrices ring I;
+    assert all(subsets(toList(1..n), 2), p -> det triangulationMatrix(A, p#0, p#1, U) % I == 0);
+    assert(codim I == 2 * n - 3));
+A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
+I = multiviewIdeal A;
+S = ring I; kk = coefficientRing S;
+T = kk[x_0..x_3, t_1..t_3];
+phi = map(T, S, flatten apply(3, i -> flatten entries(t_(i+1) * sub(A#i, T) * transpose matrix{{x_0,x_1,x_2,x_3}})));
+assert(ker phi == I);
+///
+
+-- triangulation: the Cramer points recover the world point
+TEST ///
+A = randomCameras(3, Seed => 4);
+X = transpose matrix{{2,-1,3,1}};
+S = multiviewRing 3; U = pointMatrices S;
+point = map(QQ, S, flatten apply(3, i -> flatten entries(A#i * X)));
+for p in subsets({1,2,3}, 2) do for i from 1 to 6 do (
+    Y := point cramerPoint(triangulationMatrix(A, p#0, p#1, U), i);
+    assert(rank(sub(Y, QQ) | sub(X, QQ)) == 1 and Y != 0));
+///
+
+-- Proposition 1 and Corollary 2 for several seeds: 11 generators, degrees (1100), (0011),
+-- nine (2222); the sparse normal form equals plain elimination; Corollary 2's nine octics
+-- with I_A(u) + I_A(v) generate J_A
+TEST ///
+debug RigidMultiview;
+for s in {1, 2, 3} do (
+    A := randomCameras(2, Seed => s, CoefficientRing => ZZ/32003);
+    J := rigidMultiviewIdeal A;
+    assert(tally degrees J === tally({{1,1,0,0}, {0,0,1,1}} | toList(9:{2,2,2,2})));
+    assert(J == rigidMultiviewIdeal(A, Strategy => "Eliminate"));
+    O := octicGenerators A;
+    assert(#O == 9);
+    assert(J == multiviewSquare A + ideal O));
+///
+
+-- over QQ the same, and the multidegree printed after Proposition 1
+TEST ///
+A = randomCameras(2, Seed => 1);
+J = rigidMultiviewIdeal A;
+assert(tally degrees J === tally({{1,1,0,0}, {0,0,1,1}} | toList(9:{2,2,2,2})));
+M = multidegree J;
+t = gens ring M;
+-- 2u1^2v1 + 2u1u2v1 + 2u2^2v1 + ... + 2u2v2^2, the twelve terms printed after Proposition 1
+assert(M == 2 * ((t#0^2 + t#0*t#1 + t#1^2) * (t#2 + t#3) + (t#0 + t#1) * (t#2^2 + t#2*t#3 + t#3^2)));
+assert(codim J == 3);
+///
+
+-- the normalized coordinates have the same invariants; the change of coordinates is exact
+TEST ///
+debug RigidMultiview;
+kk = ZZ/32003;
+A = randomCameras(2, Seed => 9, CoefficientRing => kk);
+J = rigidMultiviewIdeal A;
+Jn = rigidMultiviewIdeal(A, ImageCoordinates => "Normalized");
+assert(tally degrees J === tally degrees Jn);
+(N, M, Ap) = sparseNormalForm A;
+assert all(2, i -> M#i * A#i * N == Ap#i);
+assert(ideal changeImageCoordinates(gens Jn, M | M) == J);
+R = ring J;
+F = matrix{{random({2,1,0,1}, R)}};
+Ms = apply(4, i -> random(kk^3, kk^3));
+assert(changeImageCoordinates(F, Ms) == (map(R, R, flatten apply(4, b -> flatten entries(Ms#b * transpose matrix{apply(3, j -> R_(3*b+j))})))) F);
+///
+
+-- Theorem 10: another irreducible bihomogeneous constraint; the octics of Theorem 7 vanish
+TEST ///
+A = randomCameras(2, Seed => 5, CoefficientRing => ZZ/32003);
+T = ZZ/32003[a_0..a_3, b_0..b_3];
+Q = a_0*b_3 - a_3*b_0 + 2*(a_1*b_3 - a_3*b_1) + 3*(a_2*b_3 - a_3*b_2) + a_3*b_3;
+J = rigidMultiviewIdeal(A, Constraint => Q);
+assert(dim J == 5 + 4);  -- a 5-dimensional subvariety of (P^2)^4, affine cone dimension 9
+assert all(octicGenerators(A, Constraint => Q), g -> g % J == 0);
+assert(J == rigidMultiviewIdeal(A, Constraint => Q, Strategy => "Eliminate"));
+///
+
+-- Conjecture 6's formula and the symmetry classes
+TEST ///
+assert(apply(2..7, conjecturedGeneratorCount) == (11, 177, 1176, 4940, 15695, 41321));
+C = multidegreeClasses {{1,1,0,0,0,0}, {0,1,1,0,0,0}, {1,0,1,0,0,0}, {0,0,0,1,1,0}, {0,0,0,1,0,1}, {0,0,0,0,1,1},
+    {2,2,0,2,2,0}, {2,2,0,2,0,2}};
+assert(formatClasses C == "(110000):1 (220220):1");
+assert((C#0)#"orbit" == 6 and (C#0)#"constant" and (C#0)#"total" == 6);
+assert((C#1)#"orbit" == 9 and not (C#1)#"constant");
+///
+
+-- bad input
+TEST ///
+fails = f -> try (f(); false) else true;
+A = randomCameras(2, Seed => 1);
+assert fails(() -> randomCameras 1);
+assert fails(() -> rigidMultiviewIdeal {A#0});
+assert fails(() -> rigidMultiviewIdeal {A#0, matrix{{1,2,3},{4,5,6},{7,8,9}}});
+assert fails(() -> rigidMultiviewIdeal {A#0, matrix{{1,0,0,0},{1,0,0,0},{0,0,1,0}}});
+assert fails(() -> rigidMultiviewIdeal {A#0, A#0});
+assert fails(() -> rigidMultiviewIdeal {A#0, sub(A#1, ZZ/101)});
+assert fails(() -> rigidMultiviewIdeal(A, Strategy => "Magic"));
+T = QQ[a_0..a_3, b_0..b_3];
+assert fails(() -> rigidMultiviewIdeal(A, Constraint => a_0 + b_0));
+assert fails(() -> rigidMultiviewIdeal(A, Constraint => (a_0*b_0) * (a_1*b_1)));
+assert fails(() -> rigidMultiviewIdeal(A, Constraint => a_0*b_0 + a_1));
+assert fails(() -> sixteenOctics A);
+///
