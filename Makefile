@@ -42,9 +42,11 @@ test-python: deps
 
 reproduce-tables: deps
 	$(PYTHON) -m driver reproduce --paper dv --profile $(PROFILE)
+	$(PYTHON) -m driver reproduce --paper rm --profile $(PROFILE)
 
 bench: deps
 	$(PYTHON) -m driver bench --paper dv
+	$(PYTHON) -m driver bench --paper rm
 
 clean:
 	rm -rf build results .pytest_cache

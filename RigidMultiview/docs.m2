@@ -35,7 +35,6 @@ Subnodes
   isGeneralPosition
   epipole
   multiviewRing
-  rigidRing
   pointMatrices
   multiviewIdeal
   triangulationMatrix
@@ -46,7 +45,6 @@ Subnodes
   sixteenOctics
   conjecturedGeneratorCount
   multidegreeClasses
-  formatClasses
 ///
 
 doc ///

@@ -104,10 +104,23 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     A = apply(A, a -> cameraOver(fn, a, kk));
     checkGeneralPosition(fn, A);
     Q := constraintOver(fn, o.Constraint, kk);
-    key := (A, Q, o.Strategy, o.GroebnerStrategy, o.ImageCoordinates);
-    if rigidCache#?key then return rigidCache#key;
+    key := (A, Q, o.Strategy, o.GroebnerStrategy);
+    t0 := cpuTime();
+    say := msg -> if o.Verbose then stderr << "-- rigidMultiviewIdeal: " << msg << " (" << cpuTime() - t0 << " s)" << endl;
+    if not rigidCache#?key then rigidCache#key = normalizedRigidIdeal(A, Q, o.Strategy, o.GroebnerStrategy, say);
+    (Jp, M) := rigidCache#key;
+    if o.ImageCoordinates == "Normalized" then return Jp;
+    -- back to the original image coordinates: u'_i = M_i u_i
+    if not rigidCache#?(key, "Original") then (
+        rigidCache#(key, "Original") = ideal changeImageCoordinates(gens Jp, M | M);
+        say "mapped back to the original image coordinates");
+    rigidCache#(key, "Original"))
+
+-- the elimination itself: (J', {M_i}) with J' = (M_1 x ... x M_n) J_A minimally generated
+normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
+    kk := ring first A;
     n := #A;
-    (N, M, Ap) := if o.Strategy == "Sparse" then sparseNormalForm A else (id_(kk^4), apply(n, i -> id_(kk^3)), A);
+    (N, M, Ap) := if strategy == "Sparse" then sparseNormalForm A else (id_(kk^4), apply(n, i -> id_(kk^3)), A);
     R := rigidRing(n, CoefficientRing => kk);
     (U, V) := pointMatrices R;
     x := local x; y := local y;
@@ -117,21 +130,12 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     US := toS U; VS := toS V;
     I := sum(n, i -> minors(2, sub(Ap#i, S) * X | US_{i}) + minors(2, sub(Ap#i, S) * Y | VS_{i}));
     NX := sub(N, S) * X; NY := sub(N, S) * Y;
-    Qp := (map(S, ring Q, flatten entries NX | flatten entries NY)) Q;
-    I = I + ideal Qp;
-    t0 := cpuTime();
-    say := msg -> if o.Verbose then stderr << "-- rigidMultiviewIdeal: " << msg << " (" << cpuTime() - t0 << " s)" << endl;
+    I = I + ideal (map(S, ring Q, flatten entries NX | flatten entries NY)) Q;
     say "graph ideal built";
-    G := if o.GroebnerStrategy === null then gens gb I else groebnerBasis(I, Strategy => o.GroebnerStrategy);
+    G := if gbStrategy === null then gens gb I else groebnerBasis(I, Strategy => gbStrategy);
     say("Groebner basis of the graph: " | toString numcols G | " elements");
     E := (map(R, S, toList(6 : 0_R) | gens R)) selectInSubring(1, G);
     say("elimination ideal: " | toString numcols E | " elements");
     Jp := trim ideal E;
     say("minimal generators: " | toString numgens Jp);
-    -- back to the original image coordinates: u'_i = M_i u_i (or keep J' = (M_1 x ... x M_n) J_A,
-    -- which has the same multidegrees, Betti numbers and generator degrees, as the paper did)
-    J := if o.ImageCoordinates == "Normalized" then Jp else (
-        K := ideal changeImageCoordinates(gens Jp, M | M);
-        say "mapped back to the original image coordinates";
-        K);
-    rigidCache#key = J)
+    (Jp, M))

@@ -5,7 +5,11 @@ from __future__ import annotations
 from .errors import DriverError
 from .m2run import run_script
 
-SCRIPTS = {"dv": "dv_bench.m2"}
+SCRIPTS = {"dv": "dv_bench.m2", "rm": "rm_bench.m2"}
+
+#: (n, prime or 0 for QQ, run the plain-elimination baseline); plain elimination for n = 4
+#: takes over an hour (the paper), so it is not part of the default benchmark
+RM_CASES = [[2, 32003, True], [2, 0, True], [3, 32003, True], [3, 0, True], [4, 32003, False]]
 
 
 def _ms(us: int) -> str:
@@ -17,6 +21,8 @@ def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> d
         raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}")
     if repeats < 1:
         raise DriverError("--repeats must be at least 1")
+    if paper == "rm":
+        return bench_rm(timeout, log)
     log(f"[{paper}] benchmarking with M2, minimum of {repeats} runs per timing ...")
     res = run_script(SCRIPTS[paper], {"repeats": repeats}, timeout=timeout)
     log(f"Macaulay2 {res['m2_version']}; times in ms (CPU), ratio = elimination / ours (> 1: ours is faster)")
@@ -28,4 +34,18 @@ def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> d
         i_ratio = r["us_ideal_eliminate"] / max(r["us_ideal_fast"], 1)
         log(f"{r['descriptor']:28} {_ms(r['us_degree_theorem32'])} {_ms(r['us_degree_eliminate'])} {d_ratio:6.2f}"
             f"   {_ms(r['us_ideal_fast'])} {_ms(r['us_ideal_eliminate'])} {i_ratio:6.2f}")
+    return res
+
+
+def bench_rm(timeout: float, log=print) -> dict:
+    log("[rm] rigidMultiviewIdeal: sparse normal form vs plain elimination, seed 1 cameras ...")
+    res = run_script(SCRIPTS["rm"], {"cases": RM_CASES}, timeout=timeout)
+    log(f"Macaulay2 {res['m2_version']}; CPU seconds; ratio = plain / sparse (> 1: sparse is faster)")
+    log(f"{'n':>2} {'field':>9} {'gens':>5} {'sparse':>9} {'map back':>9} {'plain':>9} {'ratio':>7}")
+    for r in res["rows"]:
+        plain = r.get("ms_eliminate")
+        back = r.get("ms_map_back")
+        ratio = f"{plain / max(r['ms_sparse'], 1):7.1f}" if plain is not None else "      -"
+        log(f"{r['n']:>2} {r['field']:>9} {r['gens']:>5} {r['ms_sparse'] / 1000:9.2f} "
+            f"{'-' if back is None else f'{back / 1000:.2f}':>9} {'-' if plain is None else f'{plain / 1000:.2f}':>9} {ratio}")
     return res

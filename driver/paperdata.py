@@ -68,9 +68,10 @@ def load_table(path: Path, prefix: str) -> PaperTable:
                                     kind=c.get("kind", "value")))
         return table
     for r in data["rows"]:
+        base = r.get("path", f"{prefix}/{r['key']}")  # a row may name its own place, e.g. "n2/*"
         for col in data["columns"]:
             table.cells.append(Cell(table.name, r["key"], col["key"], col["label"], r["cells"][col["key"]],
-                                    f"{prefix}/{r['key']}/{col['field']}", col.get("default", _MISSING),
+                                    f"{base}/{col['field']}", col.get("default", _MISSING),
                                     col["key"] in r.get("blank", [])))
     return table
 

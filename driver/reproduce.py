@@ -35,6 +35,14 @@ PROFILES: dict[str, Profile] = {
 PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
     "dv": ("dv_tables.m2", [("dv-table1", "table1"), ("dv-table2", "table2"),
                             ("dv-table3", "table3"), ("dv-examples", "examples")]),
+    "rm": ("rm_tables.m2", [("rm-results", ""), ("rm-table2", "")]),
+}
+
+#: per paper and profile: the M2 spec
+RM_SPECS: dict[str, dict[str, Any]] = {
+    "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": False},
+    "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
+                                       "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True},
 }
 
 
@@ -51,13 +59,16 @@ def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, comm
     profile = get_profile(profile_name)
     script, tables = PAPERS[paper]
     out_dir.mkdir(parents=True, exist_ok=True)
-    spec = {"seeds": list(profile.seeds), "eliminate": profile.eliminate,
-            "tables": [prefix for _, prefix in tables]}
-    log(f"[{paper}] computing {', '.join(spec['tables'])} with M2 ({profile.name} profile: {profile.description}) ...")
+    if paper == "rm":
+        spec = RM_SPECS[profile.name]
+    else:
+        spec = {"seeds": list(profile.seeds), "eliminate": profile.eliminate,
+                "tables": [prefix for _, prefix in tables]}
+    log(f"[{paper}] computing with M2 ({profile.name} profile) ...")
     t0 = time.monotonic()
     computed = run_script(script, spec, timeout=timeout)
     log(f"[{paper}] M2 finished in {time.monotonic() - t0:.0f} s")
-    prov = provenance(profile.name, list(profile.seeds), command)
+    prov = provenance(profile.name, spec["seeds"], command)
     prov["m2_script"] = f"driver/m2/{script}"
     (out_dir / f"{paper}-computed.json").write_text(json.dumps({"provenance": prov, "computed": computed},
                                                                indent=1, sort_keys=True))

@@ -1,0 +1,31 @@
+-- rm_bench.m2: rigidMultiviewIdeal by the sparse normal form against plain elimination
+-- (the paper's Listing 1), same cameras, same run.
+--   M2 --script driver/m2/rm_bench.m2 SPEC.json OUT.json
+--   SPEC: {"cases": [[n, p, baseline], ...]}   p = 0 for QQ; baseline false skips plain elimination
+-- CPU milliseconds as integers (M2 1.21's JSON writes RR without a leading zero).
+
+needsPackage "JSON";
+repoRoot = realpath(currentFileDirectory | "../..") | "/";
+needsPackage("RigidMultiview", FileName => repoRoot | "RigidMultiview.m2");
+
+spec = fromJSON get scriptCommandLine#1;
+outFile = scriptCommandLine#2;
+ms = f -> (t := cpuTime(); r := f(); (r, round(1000 * (cpuTime() - t))))
+
+rows = apply(spec#"cases", c -> (
+    (n, p, baseline) := toSequence c;
+    kk := if p == 0 then QQ else ZZ/p;
+    stderr << "rm_bench: n = " << n << " over " << toString kk << endl;
+    A := randomCameras(n, Seed => 1, CoefficientRing => kk);
+    (Jn, tn) := ms(() -> rigidMultiviewIdeal(A, ImageCoordinates => "Normalized"));
+    row := new MutableHashTable from {"n" => n, "field" => toString kk, "gens" => numgens Jn, "ms_sparse" => tn};
+    if n <= 3 then (
+        (J, t) := ms(() -> rigidMultiviewIdeal(A));   -- cached elimination, so this is the map back
+        row#"ms_map_back" = t);
+    if baseline then (
+        (Je, te) := ms(() -> rigidMultiviewIdeal(A, Strategy => "Eliminate"));
+        row#"ms_eliminate" = te;
+        row#"gens_eliminate" = numgens Je);
+    new HashTable from row));
+
+outFile << toJSON(new HashTable from {"m2_version" => version#"VERSION", "rows" => rows}, Indent => 1) << endl << close;

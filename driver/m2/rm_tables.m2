@@ -1,0 +1,95 @@
+-- rm_tables.m2: recompute the results of "Rigid Multiview Varieties" for random cameras.
+--
+--   M2 --script driver/m2/rm_tables.m2 SPEC.json OUT.json
+--
+-- SPEC (read with M2's JSON package, data only):
+--   {"field": 32003, "seeds": {"2": [1,2,3], "3": [1], "4": [1]}, "betti3": true, "qq2": true}
+-- "field": the prime p of ZZ/p (0 for QQ).  For every n and seed: cameras from
+-- randomCameras(n, Seed => seed), J_A, its minimal generators by multidegree and by symmetry
+-- class; for n = 2 also the Betti table, multidegree, Corollary 2 and Remark 5; for n = 3 the
+-- Betti table when "betti3" is set.  Nothing is copied from the paper.
+
+needsPackage "JSON";
+repoRoot = realpath(currentFileDirectory | "../..") | "/";
+needsPackage("RigidMultiview", FileName => repoRoot | "RigidMultiview.m2");
+debug RigidMultiview;  -- multiviewSquare (I_A(u) + I_A(v))
+
+spec = fromJSON get scriptCommandLine#1;
+outFile = scriptCommandLine#2;
+p = if spec#?"field" then spec#"field" else 32003;
+kk = if p == 0 then QQ else ZZ/p;
+seeds = if spec#?"seeds" then spec#"seeds" else new HashTable from {"2" => {1}, "3" => {1}};
+ms = t -> round(1000 * t)
+
+degreeString = d -> concatenate apply(d, toString)
+
+bettiData = C -> (
+    B := betti C;
+    -- totals per homological degree, and the Macaulay2 table: row = total degree - column
+    L := max apply(keys B, k -> k#0);
+    totals := apply(L + 1, i -> sum apply(select(keys B, k -> k#0 == i), k -> B#k));
+    rows := new MutableHashTable;
+    for k in keys B do (
+        r := toString(k#2 - k#0);
+        if not rows#?r then rows#r = new MutableHashTable;
+        rows#r#(toString k#0) = (if rows#r#?(toString k#0) then rows#r#(toString k#0) else 0) + B#k);
+    new HashTable from {"totals" => totals,
+        "rows" => new HashTable from apply(keys rows, r -> r => new HashTable from rows#r),
+        "multigraded" => new HashTable from apply(keys B, k -> (toString k#0 | ":" | degreeString k#1) => B#k)})
+
+classesData = J -> (
+    C := multidegreeClasses J;
+    new HashTable from {
+        "string" => formatClasses C,
+        "counts" => new HashTable from apply(C, c -> degreeString c#"class" => c#"count"),
+        "constant_on_orbits" => all(C, c -> c#"constant"),
+        "orbit_totals" => new HashTable from apply(C, c -> degreeString c#"class" => c#"total")})
+
+byTotalDegree = J -> (
+    T := tally apply(degrees J, d -> sum d);
+    new HashTable from apply(keys T, d -> toString d => T#d))
+
+result = new MutableHashTable;
+result#"m2_version" = version#"VERSION";
+result#"field" = toString kk;
+
+for nk in sort keys seeds do (
+    n := value nk;
+    result#("n" | nk) = new HashTable from apply(seeds#nk, s -> (
+        stderr << "rm_tables: n = " << n << ", seed " << s << endl;
+        A := randomCameras(n, Seed => s, CoefficientRing => kk);
+        -- the invariants do not change under the image coordinate change, so the ideal is kept
+        -- in the normalized coordinates for n >= 3 (as in the paper); n = 2 in the original ones
+        coords := if n == 2 then "Original" else "Normalized";
+        t0 := cpuTime();
+        J := rigidMultiviewIdeal(A, ImageCoordinates => coords);
+        tJ := cpuTime() - t0;
+        row := new MutableHashTable from {
+            "seed" => s, "coordinates" => coords, "num_gens" => numgens J, "ms_ideal" => ms tJ,
+            "codim" => codim J, "by_total_degree" => byTotalDegree J, "classes" => classesData J,
+            "num_classes" => #multidegreeClasses J,
+            "conjecture6" => conjecturedGeneratorCount n};
+        if n == 2 then (
+            C := res J;
+            row#"betti" = bettiData C;
+            row#"pdim" = length C;
+            row#"cohen_macaulay" = (length C == codim J);
+            row#"last_syzygy_degrees" = apply(degrees C_(length C), degreeString);
+            M := multidegree J;
+            t := gens ring M;
+            printedMultidegree := 2 * ((t#0^2 + t#0*t#1 + t#1^2) * (t#2 + t#3) + (t#0 + t#1) * (t#2^2 + t#2*t#3 + t#3^2));
+            row#"multidegree_equals_printed" = (M == printedMultidegree);
+            row#"multidegree_terms" = #terms M;
+            row#"corollary2" = (J == multiviewSquare A + ideal octicGenerators A);
+            row#"sparse_equals_eliminate" = (J == rigidMultiviewIdeal(A, Strategy => "Eliminate"));
+            G := gens gb J;
+            row#"remark5_gb_is_minimal" = (numcols G == numgens J);
+            row#"remark5_gb_degrees" = sort apply(flatten entries G, g -> degreeString degree g));
+        if n == 3 and spec#?"betti3" and spec#"betti3" then (
+            t1 := cpuTime();
+            C3 := res J;
+            row#"betti" = bettiData C3;
+            row#"ms_betti" = ms(cpuTime() - t1));
+        toString s => new HashTable from row)));
+
+outFile << toJSON(new HashTable from result, Indent => 1) << endl << close;
