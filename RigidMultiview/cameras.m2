@@ -12,12 +12,13 @@ checkCameras = (fn, A) -> (
             error(fn | ": camera " | toString(i + 1) | " is " | toString numrows a | "x" | toString numcols a
                 | "; expected a 3x4 matrix");
         );
+    -- integer matrices are cameras over QQ
+    A = apply(A, a -> if ring a === ZZ then sub(a, QQ) else a);
     rings := unique apply(A, ring);
     if #rings > 1 then
         error(fn | ": the cameras are over different rings " | toString rings | "; expected one coefficient field");
     kk := first rings;
-    if kk === ZZ then A = apply(A, a -> sub(a, QQ))
-    else if not (isField kk and (kk === QQ or isFinitePrimeField kk)) then
+    if not (isField kk and (kk === QQ or isFinitePrimeField kk)) then
         error(fn | ": expected cameras over QQ (or ZZ) or a prime field ZZ/p, got " | toString kk);
     for i to #A - 1 do if rank A#i != 3 then
         error(fn | ": camera " | toString(i + 1) | " has rank " | toString rank A#i | "; expected rank 3");

@@ -89,6 +89,8 @@ def resolve(data: Any, path: str, default: Any = _MISSING) -> list[Any]:
                 continue
             if isinstance(v, dict) and part in v:
                 nxt.append(v[part])
+            elif isinstance(v, list) and part.isdigit() and int(part) < len(v):
+                nxt.append(v[int(part)])
             elif i == len(parts) - 1 and default is not _MISSING and isinstance(v, dict):
                 nxt.append(default)
         values = nxt

@@ -116,7 +116,7 @@ def counts(verdicts: list[Verdict]) -> dict[str, int]:
 def write_table_report(out_dir: Path, stem: str, table: PaperTable, verdicts: list[Verdict],
                        notes: dict[str, Any], prov: dict[str, Any]) -> dict[str, int]:
     body = render_table(table, verdicts) if table.rows else render_cells(verdicts)
-    used = {v.note for v in verdicts if v.note}
+    used = {v.note for v in verdicts if v.note} | set(notes.get("always", {}).get(table.name, []))
     unexplained = [v for v in verdicts if v.status == BAD and not v.note]
     c = counts(verdicts)
     parts = [f"# {table.name}: {table.title}", "",

@@ -40,7 +40,7 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
 
 #: per paper and profile: the M2 spec
 RM_SPECS: dict[str, dict[str, Any]] = {
-    "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": False},
+    "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True},
 }
@@ -82,8 +82,36 @@ def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, comm
         log(f"[{paper}] {stem}: {c[OK]} {OK}  {c[BAD]} {BAD}  {c[MISSING]} not computed")
     if "table3_printed_u33" in computed:
         append_printed_u33(out_dir / "dv-table3.md", computed)
+    if paper == "rm":
+        append_betti_tables(out_dir / "rm-results.md", computed)
     write_summary(out_dir, paper, summary, prov)
     return summary
+
+
+def betti_table_text(betti: dict[str, Any]) -> str:
+    """A Betti table in Macaulay2's layout: columns are homological degrees, rows degree - column."""
+    totals = betti["totals"]
+    rows = betti["rows"]
+    width = max(len(str(t)) for t in totals) + 1
+    lines = ["       " + "".join(f"{i:>{width}}" for i in range(len(totals))),
+             "total: " + "".join(f"{t:>{width}}" for t in totals)]
+    keys = [int(r) for r in rows]
+    for r in range(min(keys), max(keys) + 1):
+        row = rows.get(str(r), {})
+        lines.append(f"{r:>5}: " + "".join(f"{row.get(str(i), '.'):>{width}}" for i in range(len(totals))))
+    return "\n".join(lines)
+
+
+def append_betti_tables(page: Path, computed: dict[str, Any]) -> None:
+    """The computed Betti tables (the seed text merges the n = 2 and n = 3 tables)."""
+    lines = ["", "## Computed Betti tables", ""]
+    for n in ("n2", "n3"):
+        for seed, row in sorted(computed.get(n, {}).items(), key=lambda kv: int(kv[0]))[:1]:
+            if "betti" in row:
+                lines += [f"{n[1:]} cameras, randomCameras({n[1:]}, Seed => {seed}) over {computed['field']}:", "",
+                          "```", betti_table_text(row["betti"]), "```", ""]
+    text = page.read_text()
+    page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n## Provenance", 1))
 
 
 def append_printed_u33(page: Path, computed: dict[str, Any]) -> None:

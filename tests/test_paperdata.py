@@ -24,6 +24,7 @@ def test_resolve_with_wildcards_and_defaults():
     assert resolve(data, "a/*/g/2", default=0) == [5, 0]
     assert resolve(data, "a/1/g/2") == [5]
     assert resolve(data, "a/3/g/2") == []
+    assert resolve({"t": [4, 5, 6]}, "t/1") == [5] and resolve({"t": [4]}, "t/3") == []
 
 
 def test_compare_detects_mismatch_and_missing():

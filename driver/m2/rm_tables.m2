@@ -86,9 +86,12 @@ for nk in sort keys seeds do (
             row#"remark5_gb_is_minimal" = (numcols G == numgens J);
             row#"remark5_gb_degrees" = sort apply(flatten entries G, g -> degreeString degree g));
         if n == 3 and spec#?"betti3" and spec#"betti3" then (
+            -- Table 1 is the Betti table in the total degree; minimalBetti (Schreyer's fast
+            -- nonminimal resolution, then minimalization) needs the standard grading and takes
+            -- about a minute where res in the Z^6 grading runs out of time
             t1 := cpuTime();
-            C3 := res J;
-            row#"betti" = bettiData C3;
+            Rz := kk(monoid[gens ring J]);
+            row#"betti" = bettiData minimalBetti sub(J, Rz);
             row#"ms_betti" = ms(cpuTime() - t1));
         toString s => new HashTable from row)));
 
