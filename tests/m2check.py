@@ -84,23 +84,15 @@ def main() -> int:
         futures = [pool.submit(run_test, pkg, k, args.timeout) for pkg, k in jobs]
         if not args.no_docs:
             docs = {pool.submit(install_docs, pkg, 3 * args.timeout): pkg for pkg in args.packages}
-        for fut in futures:
-            pkg, k, ok, secs, out = fut.result()
-            print(f"{'PASSED' if ok else 'FAILED'} {pkg} TEST #{k} ({secs:.1f} s)", flush=True)
-            if ok:
-                passed += 1
-            else:
-                failed += 1
-                print("\n".join(out.strip().splitlines()[-40:]), flush=True)
+        results = [(f"{pkg} TEST #{k}", *rest) for pkg, k, *rest in (f.result() for f in futures)]
         if not args.no_docs:
-            for fut, pkg in docs.items():
-                ok, secs, out = fut.result()
-                print(f"{'PASSED' if ok else 'FAILED'} {pkg} installPackage with examples ({secs:.1f} s)", flush=True)
-                if ok:
-                    passed += 1
-                else:
-                    failed += 1
-                    print("\n".join(out.strip().splitlines()[-40:]), flush=True)
+            results += [(f"{pkg} installPackage with examples", *fut.result()) for fut, pkg in docs.items()]
+        for label, ok, secs, out in results:
+            print(f"{'PASSED' if ok else 'FAILED'} {label} ({secs:.1f} s)", flush=True)
+            if not ok:
+                print("\n".join(out.strip().splitlines()[-40:]), flush=True)
+        passed = sum(1 for r in results if r[1])
+        failed = len(results) - passed
     print(f"M2 check: {passed} passed, {failed} failed")
     return 0 if failed == 0 else 1
 

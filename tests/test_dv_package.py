@@ -5,15 +5,12 @@ expected data in tests/expected/ (our computed values: the paper's rows for G an
 G' are exchanged, see tables/notes/dv.json).
 """
 
-import concurrent.futures as cf
 import json
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
+from m2helpers import first_error_line, m2_errors
 
-from driver import REPO_ROOT
 from driver.m2run import run_script
 from driver.paperdata import PAPER_DIR, load_notes, load_table
 from driver.report import OK, compare
@@ -76,25 +73,16 @@ BAD_INPUT = [
 ]
 
 
-def m2_error(code: str) -> tuple[int, str]:
-    pkg = REPO_ROOT / "DistortionVarieties.m2"
-    prog = f'needsPackage("DistortionVarieties", FileName => "{pkg}"); R = QQ[x,y,z]; {code}; exit 0'
-    out = subprocess.run([shutil.which("M2"), "-q", "--stop", "--silent", "-e", prog],
-                         capture_output=True, text=True, timeout=300)
-    return out.returncode, out.stdout + out.stderr
-
-
 @pytest.fixture(scope="module")
 def error_outputs(m2_available):
-    with cf.ThreadPoolExecutor(max_workers=2) as pool:
-        return dict(zip([c for c, _ in BAD_INPUT], pool.map(m2_error, [c for c, _ in BAD_INPUT])))
+    return m2_errors("DistortionVarieties", "R = QQ[x,y,z]", [c for c, _ in BAD_INPUT])
 
 
 @pytest.mark.parametrize("code,message", BAD_INPUT)
 def test_bad_input_gives_a_clear_error(error_outputs, code, message):
     rc, out = error_outputs[code]
     assert rc != 0
-    first = next(line for line in out.splitlines() if "error:" in line)
+    first = first_error_line(out)
     # the message names the function and the problem, not an M2 internal
     assert message in first, first
     assert code.split("(")[0].split(" ")[0] in first, first

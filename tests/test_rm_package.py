@@ -1,14 +1,11 @@
 """RigidMultiview through the driver: n = 2 invariants for several seeds, error messages."""
 
-import concurrent.futures as cf
 import json
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
+from m2helpers import first_error_line, m2_errors
 
-from driver import REPO_ROOT
 from driver.m2run import run_script
 
 EXPECTED = json.loads((Path(__file__).parent / "expected" / "rm-n2.json").read_text())
@@ -56,25 +53,14 @@ BAD_INPUT = [
 ]
 
 
-def m2_error(code: str) -> tuple[int, str]:
-    pkg = REPO_ROOT / "RigidMultiview.m2"
-    prog = (f'needsPackage("RigidMultiview", FileName => "{pkg}"); A = randomCameras(2, Seed => 1); '
-            f'T = QQ[a_0..a_3, b_0..b_3]; {code}; exit 0')
-    out = subprocess.run([shutil.which("M2"), "-q", "--stop", "--silent", "-e", prog],
-                         capture_output=True, text=True, timeout=300)
-    return out.returncode, out.stdout + out.stderr
-
-
 @pytest.fixture(scope="module")
 def error_outputs(m2_available):
-    with cf.ThreadPoolExecutor(max_workers=2) as pool:
-        codes = [c for c, _ in BAD_INPUT]
-        return dict(zip(codes, pool.map(m2_error, codes)))
+    return m2_errors("RigidMultiview", "A = randomCameras(2, Seed => 1); T = QQ[a_0..a_3, b_0..b_3]", [c for c, _ in BAD_INPUT])
 
 
 @pytest.mark.parametrize("code,message", BAD_INPUT)
 def test_bad_input_gives_a_clear_error(error_outputs, code, message):
     rc, out = error_outputs[code]
     assert rc != 0
-    first = next(line for line in out.splitlines() if "error:" in line)
+    first = first_error_line(out)
     assert message in first, first

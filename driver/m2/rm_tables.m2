@@ -51,7 +51,7 @@ byTotalDegree = J -> (
 
 result = new MutableHashTable;
 result#"m2_version" = version#"VERSION";
-result#"field" = toString kk;
+result#"field" = if p == 0 then "QQ" else "ZZ/" | toString p;
 
 for nk in sort keys seeds do (
     n := value nk;
