@@ -22,13 +22,16 @@ export {
     "rigidMultiviewIdeal", "distanceConstraint", "Constraint", "GroebnerStrategy", "ImageCoordinates",
     -- generators and counts
     "octicGenerators", "sixteenOctics", "Rows", "conjecturedGeneratorCount",
-    "multidegreeClasses", "formatClasses"
+    "multidegreeClasses", "formatClasses",
+    -- Section 4
+    "pointsRing", "multiPointIdeal", "coplanarDeterminants", "triangleConstraints", "unlabeledImage"
     }
 
 load "./RigidMultiview/cameras.m2"
 load "./RigidMultiview/multiview.m2"
 load "./RigidMultiview/rigid.m2"
 load "./RigidMultiview/generators.m2"
+load "./RigidMultiview/constraints.m2"
 
 beginDocumentation()
 load "./RigidMultiview/docs.m2"

@@ -45,6 +45,11 @@ Subnodes
   sixteenOctics
   conjecturedGeneratorCount
   multidegreeClasses
+  pointsRing
+  multiPointIdeal
+  coplanarDeterminants
+  triangleConstraints
+  unlabeledImage
 ///
 
 doc ///
@@ -468,4 +473,136 @@ Description
     paper does.
   Example
     formatClasses multidegreeClasses {{1,1,0,0}, {0,0,1,1}, {2,2,2,2}, {2,2,2,2}}
+///
+
+doc ///
+Key
+  pointsRing
+  (pointsRing, ZZ, ZZ)
+  [pointsRing, CoefficientRing]
+Headline
+  the coordinate ring of (P^2)^(mn) for m points seen by n cameras
+Usage
+  pointsRing(m, n)
+Inputs
+  m:ZZ
+    the number of world points
+  n:ZZ
+    the number of cameras
+Outputs
+  :PolynomialRing
+    $k[w_{p,i,j}]$, $\mathbb{Z}^{mn}$-graded: the image of point $p$ in camera $i$ has degree $e_{(p-1)n+i}$
+Description
+  Example
+    gens pointsRing(2, 2)
+///
+
+doc ///
+Key
+  multiPointIdeal
+  (multiPointIdeal, List, List)
+  [multiPointIdeal, CoefficientRing]
+Headline
+  the images of m constrained world points (Section 4)
+Usage
+  multiPointIdeal(A, constraints)
+Inputs
+  A:List
+    cameras in general position
+  constraints:List
+    polynomials in a ring with $4m$ variables, the coordinates of $X_1,\dots,X_m$, each homogeneous in
+    every $X_p$
+Outputs
+  :Ideal
+    in @TO pointsRing@{\tt (m, n)}: the closure of the image of $V(\mathrm{constraints}) \subset (\mathbb{P}^3)^m$ under
+    the multiview map of each point, by elimination as in @TO rigidMultiviewIdeal@
+Description
+  Text
+    One world point on a plane, seen by two cameras: the graph of a homography, a surface in
+    $(\mathbb{P}^2)^2$.  Corollary 13 (three points with pairwise distances, an image of dimension 6,
+    or 5 when (11) holds) uses @TO triangleConstraints@; that elimination takes minutes and runs in
+    the reproduction, not here.
+  Example
+    A = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+    T = ZZ/32003[x_0..x_3];
+    K = multiPointIdeal(A, {x_0 + 2*x_1 - x_3});
+    dim K - 2, tally degrees K
+SeeAlso
+  triangleConstraints
+  coplanarDeterminants
+///
+
+doc ///
+Key
+  coplanarDeterminants
+  (coplanarDeterminants, List)
+  [coplanarDeterminants, Rows]
+Headline
+  the determinants (10) for four coplanar points
+Usage
+  coplanarDeterminants A
+Inputs
+  A:List
+    cameras
+  Rows => List
+    the deleted rows $i, j, k, l$ of the triangulation matrices, $\{1,2\}$ by default
+Outputs
+  :List
+    $\det(\tilde\wedge_5 B_i, \tilde\wedge_5 C_j, \tilde\wedge_5 D_k, \tilde\wedge_5 E_l)$ for the camera pair (1,2), in
+    @TO pointsRing@{\tt (4, n)}: 16 polynomials by default
+Description
+  Example
+    A = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+    D = coplanarDeterminants A;
+    #D, degree first D
+SeeAlso
+  multiPointIdeal
+///
+
+doc ///
+Key
+  triangleConstraints
+  (triangleConstraints, List)
+  [triangleConstraints, CoefficientRing]
+Headline
+  the distance constraints Q_12, Q_13, Q_23 of Corollary 13
+Usage
+  triangleConstraints {d12^2, d13^2, d23^2}
+Inputs
+  :List
+    the three squared distances
+Outputs
+  :List
+    three polynomials in $k[X_{p,k}]$, $p = 1,2,3$, $k = 0..3$
+Description
+  Example
+    triangleConstraints {1, 1, 1}
+SeeAlso
+  multiPointIdeal
+///
+
+doc ///
+Key
+  unlabeledImage
+  (unlabeledImage, Ideal)
+Headline
+  the image of two unlabeled points under the quotient to Sym_2(P^2) (Example 14)
+Usage
+  unlabeledImage J
+Inputs
+  J:Ideal
+    in @TO rigidRing@{\tt 2} (the first point $u$, the second $v$)
+Outputs
+  :Ideal
+    in $k[a_{00},\dots,a_{22}, b_{00},\dots,b_{22}]$, bigraded: the image under $(u_1, v_1) \mapsto a$,
+    $(u_2, v_2) \mapsto b$ with $a_{jj} = 2u_{1j}v_{1j}$, $a_{jk} = u_{1k}v_{1j} + u_{1j}v_{1k}$
+Description
+  Text
+    Applied to $I_A(u) + I_A(v)$ it gives $\mathrm{Sym}_2(V_A)$, applied to $J_A$ the unlabeled rigid multiview
+    variety.  This takes about half a minute for two cameras, so the example only shows the ring.
+  Example
+    A = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+    R = rigidRing(2, CoefficientRing => ZZ/32003);
+    K = unlabeledImage ideal(R_0 - R_6, R_1 - R_7, R_2 - R_8, R_3 - R_9, R_4 - R_10, R_5 - R_11);
+    tally degrees K
 ///

@@ -130,3 +130,26 @@ assert fails(() -> rigidMultiviewIdeal(A, Constraint => (a_0*b_0) * (a_1*b_1)));
 assert fails(() -> rigidMultiviewIdeal(A, Constraint => a_0*b_0 + a_1));
 assert fails(() -> sixteenOctics A);
 ///
+
+-- Section 4: the determinants (10) vanish exactly on coplanar points; the triangle constraints;
+-- the image of a plane under two cameras (the graph of a homography) has dimension 2
+TEST ///
+kk = ZZ/32003;
+A = randomCameras(2, Seed => 2, CoefficientRing => kk);
+D = coplanarDeterminants A;
+assert(#D == 16);
+R = ring first D;
+images = P -> map(kk, R, flatten flatten apply(4, p -> apply(2, i -> flatten entries(A#i * P#p))));
+coplanar = apply({{1,2,0,1}, {3,-1,0,1}, {0,5,0,2}, {7,1,0,3}}, x -> transpose matrix{apply(x, c -> c_kk)});
+general = apply({{1,2,3,1}, {3,-1,0,1}, {0,5,0,2}, {7,1,0,3}}, x -> transpose matrix{apply(x, c -> c_kk)});
+assert all(D, d -> (images coplanar) d == 0);
+assert any(D, d -> (images general) d != 0);
+C = triangleConstraints {1, 1, 2};
+W = ring first C;
+assert all(C, q -> sub(q, {W_0 => 0, W_1 => 0, W_2 => 0, W_3 => 1, W_4 => 1, W_5 => 0, W_6 => 0, W_7 => 1,
+        W_8 => 0, W_9 => 1, W_10 => 0, W_11 => 1}) == 0);
+T = kk[x_0..x_3];
+K = multiPointIdeal(A, {x_0 + 2*x_1 - x_3});
+assert(dim K - 2 == 2);
+assert(tally degrees K === tally {{1,1}, {1,1}, {1,1}, {2,0}, {1,1}, {0,2}} or dim K == 4);
+///

@@ -95,4 +95,37 @@ for nk in sort keys seeds do (
             row#"ms_betti" = ms(cpuTime() - t1));
         toString s => new HashTable from row)));
 
+-- Section 4 (n = 2 cameras), each part only when the spec asks for it
+section4 = if spec#?"section4" then spec#"section4" else {};
+if #section4 > 0 then (
+    s4seed := if spec#?"section4_seed" then spec#"section4_seed" else 1;
+    A := randomCameras(2, Seed => s4seed, CoefficientRing => kk);
+    S4 := new MutableHashTable from {"seed" => s4seed};
+    degreeTally := I -> (T := tally apply(degrees I, degreeString); new HashTable from apply(keys T, k -> k => T#k));
+    if member("example14", section4) then (
+        stderr << "rm_tables: Example 14" << endl;
+        Sym2 := unlabeledImage multiviewSquare A;
+        U2 := unlabeledImage rigidMultiviewIdeal A;
+        new2 := select(flatten entries mingens U2, g -> g % Sym2 != 0);
+        S4#"example14" = new HashTable from {"sym2_gens" => numgens Sym2, "sym2_degrees" => degreeTally Sym2,
+            "new_gens" => #new2, "new_degrees" => degreeTally ideal new2});
+    if member("corollary13", section4) then (
+        stderr << "rm_tables: Corollary 13" << endl;
+        S4#"corollary13" = new HashTable from apply({{1,1,1}, {1,1,4}}, d -> (
+            K := multiPointIdeal(A, triangleConstraints(d, CoefficientRing => kk));
+            concatenate apply(d, toString) => new HashTable from {"dim" => dim K - 6, "gens" => numgens K})));
+    if member("proposition12", section4) then (
+        stderr << "rm_tables: Proposition 12" << endl;
+        x := local x;
+        Wc := kk[x_1 .. x_16];
+        K := multiPointIdeal(A, {det matrix apply(4, p -> apply(4, k -> Wc_(4 * p + k)))});
+        D := coplanarDeterminants A;
+        R := ring K;
+        bil := ideal apply(4, p -> det triangulationMatrix(A, 1, 2,
+            fold((a, b) -> a | b, apply(2, i -> transpose matrix{apply(3, j -> R_(3 * (2 * p + i) + j))}))));
+        S4#"proposition12" = new HashTable from {"gens" => numgens K, "degrees" => degreeTally K,
+            "generated_by_16_and_bilinear" => (K == bil + ideal apply(D, d -> sub(d, R))),
+            "dim" => dim K - 8}));
+    result#"section4" = new HashTable from S4);
+
 outFile << toJSON(new HashTable from result, Indent => 1) << endl << close;
