@@ -125,7 +125,7 @@ if #section4 > 0 then (
             fold((a, b) -> a | b, apply(2, i -> transpose matrix{apply(3, j -> R_(3 * (2 * p + i) + j))}))));
         S4#"proposition12" = new HashTable from {"gens" => numgens K, "degrees" => degreeTally K,
             "generated_by_16_and_bilinear" => (K == bil + ideal apply(D, d -> sub(d, R))),
-            "dim" => dim K - 8}));
+            "dim" => dim K - 8});
     result#"section4" = new HashTable from S4);
 
 outFile << toJSON(new HashTable from result, Indent => 1) << endl << close;
