@@ -102,13 +102,17 @@ if #section4 > 0 then (
     A := randomCameras(2, Seed => s4seed, CoefficientRing => kk);
     S4 := new MutableHashTable from {"seed" => s4seed};
     degreeTally := I -> (T := tally apply(degrees I, degreeString); new HashTable from apply(keys T, k -> k => T#k));
-    if member("example14", section4) then (
-        stderr << "rm_tables: Example 14" << endl;
+    if member("example14", section4) or member("example14_rigid", section4) then (
+        stderr << "rm_tables: Example 14, Sym_2(V_A)" << endl;
         Sym2 := unlabeledImage multiviewSquare A;
-        U2 := unlabeledImage rigidMultiviewIdeal A;
-        new2 := select(flatten entries mingens U2, g -> g % Sym2 != 0);
-        S4#"example14" = new HashTable from {"sym2_gens" => numgens Sym2, "sym2_degrees" => degreeTally Sym2,
-            "new_gens" => #new2, "new_degrees" => degreeTally ideal new2});
+        E14 := new MutableHashTable from {"sym2_gens" => numgens Sym2, "sym2_degrees" => degreeTally Sym2};
+        if member("example14_rigid", section4) then (
+            stderr << "rm_tables: Example 14, the unlabeled rigid multiview variety" << endl;
+            U2 := unlabeledImage rigidMultiviewIdeal A;
+            new2 := select(flatten entries mingens U2, g -> g % Sym2 != 0);
+            E14#"new_gens" = #new2;
+            E14#"new_degrees" = degreeTally ideal new2);
+        S4#"example14" = new HashTable from E14);
     if member("corollary13", section4) then (
         stderr << "rm_tables: Corollary 13" << endl;
         S4#"corollary13" = new HashTable from apply({{1,1,1}, {1,1,4}}, d -> (
