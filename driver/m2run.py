@@ -37,8 +37,10 @@ def gfan_version() -> str:
     if exe is None:
         return "not installed"
     out = subprocess.run([exe, "_version"], capture_output=True, text=True, timeout=60)
-    text = (out.stdout or out.stderr).strip().splitlines()
-    return text[0] if text else "unknown"
+    # prints "Gfan version:" on one line and the version ("gfan0.6.2") on the next
+    lines = [ln.strip() for ln in (out.stdout or out.stderr).splitlines() if ln.strip()]
+    version = next((ln for ln in lines if ln.lower().startswith("gfan") and ":" not in ln), None)
+    return version or (lines[0] if lines else "unknown")
 
 
 def check_spec(spec: Any, where: str = "spec") -> None:

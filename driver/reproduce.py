@@ -146,6 +146,6 @@ def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]],
             "disagreement, explained under Findings in its table's page with an M2 session to rerun.", "",
             "| table | ✓ | ✗ | not computed | profile | date |", "|---|---|---|---|---|---|"]
     text += [rows[k] for k in sorted(rows)]
-    text += ["", f"Last run: commit `{prov['git_commit']}`, {prov['m2_version'] and 'Macaulay2 ' + prov['m2_version']}, "
-             f"gfan {prov['gfan_version']}, seeds {prov['seeds']}.", ""]
+    text += ["", f"Last run ({paper}): commit `{prov['git_commit']}`, Macaulay2 {prov['m2_version']}, "
+             f"{prov['gfan_version']}, seeds {prov['seeds']}. Each table page has its own provenance.", ""]
     path.write_text("\n".join(text))
