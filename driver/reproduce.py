@@ -86,6 +86,7 @@ def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, comm
         append_printed_u33(out_dir / "dv-table3.md", computed)
     if paper == "rm":
         append_betti_tables(out_dir / "rm-results.md", computed)
+        append_conjecture6(out_dir / "rm-table2.md", computed)
     write_summary(out_dir, paper, summary, prov)
     return summary
 
@@ -102,6 +103,20 @@ def betti_table_text(betti: dict[str, Any]) -> str:
         row = rows.get(str(r), {})
         lines.append(f"{r:>5}: " + "".join(f"{row.get(str(i), '.'):>{width}}" for i in range(len(totals))))
     return "\n".join(lines)
+
+
+def append_conjecture6(page: Path, computed: dict[str, Any]) -> None:
+    """Conjecture 6's formula (conjecturedGeneratorCount) against every computed count."""
+    lines = ["", "## Conjecture 6", "",
+             "| n | formula | computed totals (all seeds) | agrees |", "|---|---|---|---|"]
+    for key in sorted((k for k in computed if k.startswith("n") and k[1:].isdigit()), key=lambda k: int(k[1:])):
+        rows = list(computed[key].values())
+        formula = rows[0]["conjecture6"]
+        totals = sorted({r["num_gens"] for r in rows})
+        lines.append(f"| {key[1:]} | {formula} | {', '.join(map(str, totals))} ({len(rows)} seeds) | "
+                     f"{'✓' if totals == [formula] else '✗'} |")
+    text = page.read_text()
+    page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n\n## Provenance", 1))
 
 
 def append_betti_tables(page: Path, computed: dict[str, Any]) -> None:
