@@ -32,3 +32,14 @@ def test_same_seed_same_result(m2_available):
     b = run_script("rm_tables.m2", spec, timeout=600)["n2"]["7"]
     a.pop("ms_ideal"), b.pop("ms_ideal")
     assert a == b
+
+
+def test_n3_over_QQ_and_ZZp_agree(m2_available):
+    # Proposition 3 over QQ and over ZZ/32003 for the same integer cameras (reduced mod p):
+    # the same generator degrees, which the reproduction over ZZ/p relies on
+    spec = {"seeds": {"3": [1]}, "integer_cameras": True}
+    qq = run_script("rm_tables.m2", dict(spec, field=0), timeout=900)["n3"]["1"]
+    zp = run_script("rm_tables.m2", dict(spec, field=32003), timeout=900)["n3"]["1"]
+    assert qq["num_gens"] == zp["num_gens"] == 177
+    assert qq["classes"]["counts"] == zp["classes"]["counts"]
+    assert qq["by_total_degree"] == zp["by_total_degree"]

@@ -4,7 +4,8 @@
 --
 -- SPEC (read with M2's JSON package, data only):
 --   {"field": 32003, "seeds": {"2": [1,2,3], "3": [1], "4": [1]}, "betti3": true, "qq2": true}
--- "field": the prime p of ZZ/p (0 for QQ).  For every n and seed: cameras from
+-- "field": the prime p of ZZ/p (0 for QQ); "integer_cameras": draw the cameras over QQ and
+-- reduce them mod p (default: draw them over the field).  For every n and seed: cameras from
 -- randomCameras(n, Seed => seed), J_A, its minimal generators by multidegree and by symmetry
 -- class; for n = 2 also the Betti table, multidegree, Corollary 2 and Remark 5; for n = 3 the
 -- Betti table when "betti3" is set.  Nothing is copied from the paper.
@@ -57,7 +58,11 @@ for nk in sort keys seeds do (
     n := value nk;
     result#("n" | nk) = new HashTable from apply(seeds#nk, s -> (
         stderr << "rm_tables: n = " << n << ", seed " << s << endl;
-        A := randomCameras(n, Seed => s, CoefficientRing => kk);
+        -- "integer_cameras": draw integer cameras (as over QQ) and reduce them mod p, so that
+        -- runs over QQ and over ZZ/p see the same cameras
+        A := if spec#?"integer_cameras" and spec#"integer_cameras"
+            then apply(randomCameras(n, Seed => s), a -> cameraOver("rm_tables", a, kk))
+            else randomCameras(n, Seed => s, CoefficientRing => kk);
         -- the invariants do not change under the image coordinate change, so the ideal is kept
         -- in the normalized coordinates for n >= 3 (as in the paper); n = 2 in the original ones
         coords := if n == 2 then "Original" else "Normalized";
