@@ -41,10 +41,10 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
 #: per paper and profile: the M2 spec
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
-              "section4": ["example14"]},
+              "section4": ["example14", "corollary13_world"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
-             "section4": ["example14", "example14_rigid", "corollary13", "proposition12"]},
+             "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
 }
 
 

@@ -118,6 +118,16 @@ if #section4 > 0 then (
             E14#"new_gens" = #new2;
             E14#"new_degrees" = degreeTally ideal new2);
         S4#"example14" = new HashTable from E14);
+    if member("corollary13_world", section4) then (
+        -- the world variety V(Q12, Q13, Q23) in the affine chart X_(p,3) = 1, over the field;
+        -- (1,1,4) and (1,4,9) are squared distances with d12 + d13 = d23, i.e. (11) holds
+        stderr << "rm_tables: Corollary 13, the world variety" << endl;
+        S4#"corollary13_world" = new HashTable from apply({{1,1,1}, {1,1,4}, {1,4,9}}, d -> (
+            C := triangleConstraints(d, CoefficientRing => kk);
+            W := ring first C;
+            I := ideal C + ideal(W_3 - 1, W_7 - 1, W_11 - 1);
+            concatenate apply(d, toString) => new HashTable from {"dim" => dim I,
+                "component_dims" => apply(decompose I, P -> dim P)})));
     if member("corollary13", section4) then (
         stderr << "rm_tables: Corollary 13" << endl;
         S4#"corollary13" = new HashTable from apply({{1,1,1}, {1,1,4}}, d -> (
