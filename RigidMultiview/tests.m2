@@ -12,7 +12,7 @@ assert(epipole(A, 1, 2) == A#0 * F#1);
 B = {matrix{{1,0,0,0},{0,1,0,0},{0,0,1,0}}, matrix{{0,1,0,0},{0,0,1,0},{0,0,0,1}},
      matrix{{1,0,0,0},{0,0,1,0},{0,0,0,1}}, matrix{{1,0,0,1},{0,1,0,1},{0,0,1,1}}};
 assert isGeneralPosition B;
--- focal points e_4, e_1, e_2 and (1,0,0,0)+...: make three collinear
+-- focal points e_4, e_1 and e_1 + e_4: three collinear
 C = {matrix{{1,0,0,0},{0,1,0,0},{0,0,1,0}}, matrix{{0,1,0,0},{0,0,1,0},{0,0,0,1}}, matrix{{1,0,0,-1},{0,1,0,0},{0,0,1,0}}};
 assert(not isGeneralPosition C);
 Ap = randomCameras(3, Seed => 5, CoefficientRing => ZZ/101);
