@@ -10,6 +10,7 @@ newPackage(
     Headline => "multiview and rigid multiview varieties of n cameras",
     Keywords => {"Algebraic Geometry", "Commutative Algebra"},
     AuxiliaryFiles => true,
+    PackageImports => {"gfanInterface"},
     DebuggingMode => false
     )
 
@@ -22,9 +23,10 @@ export {
     "rigidMultiviewIdeal", "distanceConstraint", "Constraint", "GroebnerStrategy", "ImageCoordinates",
     -- generators and counts
     "octicGenerators", "sixteenOctics", "Rows", "conjecturedGeneratorCount",
-    "multidegreeClasses", "formatClasses",
+    "multidegreeClasses", "formatClasses", "radicalCertificate", "Generators", "MaxPower",
+    "groebnerFanDegrees", "Symmetries",
     -- Section 4
-    "pointsRing", "multiPointIdeal", "coplanarDeterminants", "triangleConstraints", "unlabeledImage"
+    "pointsRing", "multiPointIdeal", "coplanarDeterminants", "triangleConstraints", "unlabeledImage", "imageDimension"
     }
 
 load "./RigidMultiview/cameras.m2"
@@ -32,6 +34,7 @@ load "./RigidMultiview/multiview.m2"
 load "./RigidMultiview/rigid.m2"
 load "./RigidMultiview/generators.m2"
 load "./RigidMultiview/constraints.m2"
+load "./RigidMultiview/fan.m2"
 
 beginDocumentation()
 load "./RigidMultiview/docs.m2"

@@ -87,3 +87,58 @@ unlabeledImage Ideal := Ideal => J -> (
     K := (map(T, R, take(gens T, 12))) J + ideal(apply(6, k -> T_(12 + k) - sym(1, pairs#k)) | apply(6, k -> T_(18 + k) - sym(2, pairs#k)));
     S := kk(monoid[apply(pairs, p -> a_p) | apply(pairs, p -> b_p), Degrees => splice {6:{1,0}, 6:{0,1}}]);
     trim ideal (map(S, T, toList(12 : 0_S) | gens S)) selectInSubring(1, gens gb K))
+
+-- Corollary 13: the dimension of the closure of psi_A(V) for V = V(constraints) in (P^3)^m.
+-- Eliminating the graph takes more than 8 minutes and 3 GB for three points; instead, per
+-- irreducible component P of V (affine charts X_(p,3) = 1, decompose), a random rational point
+-- x of P (a zero of P plus dim P random affine linear forms with a linear prime) at which P is
+-- smooth (rank of P's Jacobian = codim P), and the rank r of the differential of psi_A on the
+-- tangent space T_x P.  Then r <= dim of the image of P <= dim P: the rank at a smooth point
+-- bounds the generic rank from below, and the generic rank is at most the image dimension.
+-- So r = dim P certifies dim = r (over the algebraic closure of ZZ/p).  Needs ZZ/p (rational
+-- points by slicing).
+imageDimension = method(Options => {MaxAttempts => 30})
+imageDimension(List, List) := HashTable => o -> (A, constraints) -> (
+    fn := "imageDimension";
+    A = checkGeneralPosition(fn, A);
+    kk := ring first A;
+    if not isFinitePrimeField kk then error(fn | ": expected cameras over a finite field ZZ/p, got " | toString kk);
+    if #constraints == 0 then error(fn | ": expected at least one constraint");
+    W := ring first constraints;
+    if numgens W % 4 != 0 then
+        error(fn | ": expected the constraints in a ring with 4m variables (X_1, ..., X_m), got " | toString numgens W);
+    m := numgens W // 4; n := #A;
+    x := local x;
+    Wa := kk(monoid[x_1 .. x_(3 * m)]);
+    if any(constraints, q -> ring q =!= W) then error(fn | ": the constraints must lie in one ring");
+    Wk := if coefficientRing W === kk then W else kk(monoid W);
+    chart := map(Wa, Wk, flatten apply(m, p -> {Wa_(3 * p), Wa_(3 * p + 1), Wa_(3 * p + 2), 1_Wa}));
+    I := ideal apply(constraints, q -> chart (if W === Wk then q else sub(q, Wk)));
+    comps := decompose I;
+    apply(comps, P -> (
+        d := dim P;
+        rk := null; attempt := 0;
+        while rk === null and attempt < o.MaxAttempts do (
+            attempt = attempt + 1;
+            L := ideal apply(d, k -> random(1, Wa) + random kk);
+            Z := P + L;
+            if dim Z != 0 then continue;
+            pts := select(decompose Z, M -> degree M == 1);
+            if #pts == 0 then continue;
+            pt := apply(gens Wa, y -> sub(y % first pts, kk));
+            at := map(kk, Wa, pt);
+            JP := at jacobian gens P;           -- (3m) x #gens
+            if rank JP != 3 * m - d then continue;
+            T := gens ker transpose JP;         -- tangent space, (3m) x d
+            blocks := flatten apply(m, p -> apply(n, i -> (p, i)));
+            -- the differential of x_p -> A_i (x_p, 1), modulo the image point itself
+            D := matrix apply(blocks, b -> (
+                    Ai := sub(A#(b#1), kk);
+                    M := map(kk^3, kk^(3 * m), (r, c) -> if c // 3 == b#0 then Ai_(r, c % 3) else 0);
+                    {M * T}));
+            imgs := apply(blocks, b -> sub(A#(b#1), kk) * transpose matrix{append(take(pt, {3 * b#0, 3 * b#0 + 2}), 1_kk)});
+            if any(imgs, v -> v == 0) then continue;
+            E := fold((a, b) -> a ++ b, imgs);
+            rk = rank(D | E) - #blocks);
+        new HashTable from {"component_dim" => d, "rank" => rk, "certified" => rk === d}))
+    )

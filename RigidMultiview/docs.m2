@@ -43,12 +43,15 @@ Subnodes
   rigidMultiviewIdeal
   octicGenerators
   sixteenOctics
+  radicalCertificate
+  groebnerFanDegrees
   conjecturedGeneratorCount
   multidegreeClasses
   pointsRing
   multiPointIdeal
   coplanarDeterminants
   triangleConstraints
+  imageDimension
   unlabeledImage
 ///
 
@@ -428,6 +431,103 @@ Description
 
 doc ///
 Key
+  radicalCertificate
+  (radicalCertificate, List)
+  [radicalCertificate, Generators]
+  [radicalCertificate, Constraint]
+  [radicalCertificate, MaxPower]
+  [radicalCertificate, CoefficientRing]
+  Generators
+  MaxPower
+Headline
+  a computational proof of Theorem 7 or Corollary 9 for given cameras
+Usage
+  radicalCertificate A
+Inputs
+  A:List
+    cameras in general position
+  Generators => String
+    {\tt "Octics"}: the $9\binom{n}{2}^2$ polynomials of @TO octicGenerators@ (Theorem 7);
+    {\tt "Sixteen"}: the 16 polynomials of @TO sixteenOctics@ (Corollary 9, $n \geq 3$)
+  Constraint => RingElement
+    as for @TO rigidMultiviewIdeal@ (Theorem 10)
+  MaxPower => ZZ
+    the largest power tried
+  CoefficientRing => Ring
+    QQ or ZZ/p; by default the ring of the cameras
+Outputs
+  :HashTable
+    {\tt "contained"}: whether $K = H + I_A(u) + I_A(v)$ lies in $J_A$; {\tt "power"}: the least
+    $k \leq$ {\tt MaxPower} with $g^k \in K$ for every minimal generator $g$ of $J_A$, or
+    {\tt null}; {\tt "missing"}: how many generators have no such power; {\tt "certified"}:
+    both hold, so that $\sqrt{K} = J_A$
+Description
+  Text
+    Theorem 7 says that the radical of $K$ is the prime ideal $J_A$.  If $K \subseteq J_A$ and
+    a power of each generator of $J_A$ lies in $K$, then $J_A \subseteq \sqrt{K} \subseteq J_A$:
+    the polynomials cut out $V(J_A)$ inside $V_A \times V_A$, over the algebraic closure of
+    the coefficient field.  Over QQ this proves the theorem for the given cameras; over ZZ/p
+    for their reduction mod p.  The computation is done in the normalized image coordinates of
+    @TO rigidMultiviewIdeal@ (a graded change of coordinates, so the answer is the same) with
+    the generators built from the given cameras.
+
+    For two cameras the octics and $I_A(u) + I_A(v)$ generate $J_A$ (Corollary 2), so the power
+    is 1.  For three cameras the octics of Theorem 7 generate a smaller ideal, and squares
+    suffice:
+  Example
+    A = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+    radicalCertificate A
+  Text
+    For $n = 3$ the certificate takes about ten seconds, most of it to compute $J_A$:
+  Example
+    A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
+    radicalCertificate A
+SeeAlso
+  octicGenerators
+  sixteenOctics
+  rigidMultiviewIdeal
+///
+
+doc ///
+Key
+  groebnerFanDegrees
+  (groebnerFanDegrees, Ideal)
+  [groebnerFanDegrees, Symmetries]
+  Symmetries
+Headline
+  the multidegrees of the universal Groebner basis, through gfan (Remark 5)
+Usage
+  groebnerFanDegrees I
+Inputs
+  I:Ideal
+    homogeneous
+  Symmetries => List
+    permutations of the variables (lists of 0-based indices) that fix $I$; gfan then lists
+    one reduced Groebner basis per orbit
+Outputs
+  :HashTable
+    {\tt "bases"}: the number of reduced Groebner bases gfan listed (orbit representatives);
+    {\tt "group_order"}; {\tt "size"}: the number of polynomials in the universal Groebner
+    basis (the union of all reduced Groebner bases, up to scalars, closed under the group);
+    {\tt "degrees"}: a tally of their multidegrees
+Description
+  Text
+    Remark 5 states that for two cameras a universal Groebner basis of $J_A$ consists of octics
+    of degree $(2,2,2,2)$ and the two quadrics.  Swapping $u$ and $v$ fixes $J_A$ (the distance
+    constraint is symmetric), which halves gfan's work; still, the Groebner fan of $J_A$ has
+    thousands of maximal cones, so the reproduction runs this in its full profile.  A small
+    bigraded example:
+  Example
+    S = ZZ/32003[x_1,x_2,y_1,y_2, Degrees => {{1,0},{1,0},{0,1},{0,1}}];
+    K = ideal(x_1*y_1 + x_2*y_2, x_1^2*y_2 - x_2^2*y_1);
+    groebnerFanDegrees K
+    groebnerFanDegrees(K, Symmetries => {{1,0,3,2}})
+SeeAlso
+  rigidMultiviewIdeal
+///
+
+doc ///
+Key
   conjecturedGeneratorCount
   (conjecturedGeneratorCount, ZZ)
 Headline
@@ -578,6 +678,47 @@ Description
   Example
     triangleConstraints {1, 1, 1}
 SeeAlso
+  multiPointIdeal
+///
+
+doc ///
+Key
+  imageDimension
+  (imageDimension, List, List)
+  [imageDimension, MaxAttempts]
+Headline
+  the dimension of the image of constrained world points under the multiview map (Corollary 13)
+Usage
+  imageDimension(A, constraints)
+Inputs
+  A:List
+    cameras over a finite field ZZ/p
+  constraints:List
+    polynomials in a ring with $4m$ variables (the points $X_1, \dots, X_m$)
+  MaxAttempts => ZZ
+    random slices tried per component to find a smooth rational point
+Outputs
+  :List
+    one HashTable per irreducible component $P$ of $V$ = V(constraints) (in the affine charts
+    $X_{p,3} = 1$, decomposed over ZZ/p): {\tt "component_dim"}, {\tt "rank"} of the
+    differential of $\psi_A$ on the tangent space at a smooth rational point of $P$ (or
+    {\tt null} if none was found), and {\tt "certified"} when the two agree
+Description
+  Text
+    The rank at a smooth point bounds the dimension of $\overline{\psi_A(P)}$ from below and
+    $\dim P$ bounds it from above, so a certified component has exactly that image dimension
+    (over the algebraic closure of ZZ/p).  This avoids eliminating the graph, which takes more
+    than eight minutes for three points.  Rational points come from slicing $P$ with
+    $\dim P$ random affine hyperplanes; a component that splits over an extension (as the
+    collinear case of Corollary 13 does over $\mathbb{Q}(i)$) needs a prime where it splits,
+    here $p = 32009 \equiv 1 \bmod 4$.
+  Example
+    kk = ZZ/32009;
+    A = randomCameras(2, Seed => 1, CoefficientRing => kk);
+    imageDimension(A, triangleConstraints({1,1,1}, CoefficientRing => kk))
+    imageDimension(A, triangleConstraints({1,1,4}, CoefficientRing => kk))
+SeeAlso
+  triangleConstraints
   multiPointIdeal
 ///
 

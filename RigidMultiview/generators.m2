@@ -41,6 +41,49 @@ multiviewSquare = A -> (
     Iv := multiviewIdeal(A, CoefficientRing => kk, Variable => "v");
     (map(R, ring Iu, take(gens R, 3 * n))) Iu + (map(R, ring Iv, drop(gens R, 3 * n))) Iv)
 
+-- Theorem 7 / Corollary 9 by computation.  K = <gens> + I_A(u) + I_A(v) with gens the octics of
+-- Theorem 7 ("Octics") or the 16 of Corollary 9 ("Sixteen").  If K is contained in J_A and
+-- g^k lies in K for every minimal generator g of J_A, then J_A is contained in rad K, and since
+-- J_A is prime, rad K = J_A: the polynomials cut out V(J_A) inside V_A x V_A (over the algebraic
+-- closure of the coefficient field).  The computation runs in the normalized image coordinates
+-- u' = M u of rigidMultiviewIdeal (a graded automorphism, so the powers that work are the same)
+-- with the generators built from the given cameras and moved there; K's Groebner basis takes
+-- under a second for n = 3 in those coordinates and much longer in the original ones.
+radicalStrategies = {"Octics", "Sixteen"}
+radicalCertificate = method(Options => {Generators => "Octics", Constraint => null, MaxPower => 3,
+        CoefficientRing => null})
+radicalCertificate List := HashTable => o -> A -> (
+    fn := "radicalCertificate";
+    if not member(o.Generators, radicalStrategies) then
+        error(fn | ": unknown Generators " | toString o.Generators | "; expected \"Octics\" or \"Sixteen\"");
+    if not (instance(o.MaxPower, ZZ) and o.MaxPower >= 1) then
+        error(fn | ": expected MaxPower a positive integer, got " | toString o.MaxPower);
+    A = checkGeneralPosition(fn, A);
+    kk := if o.CoefficientRing === null then ring first A else o.CoefficientRing;
+    A = apply(A, a -> cameraOver(fn, a, kk));
+    if o.Generators == "Sixteen" and #A < 3 then
+        error(fn | ": Corollary 9 needs n >= 3 cameras, got " | toString(#A));
+    Jp := rigidMultiviewIdeal(A, Constraint => o.Constraint, ImageCoordinates => "Normalized");
+    R := ring Jp;
+    (N, M, Ap) := sparseNormalForm A;
+    Minv := apply(M, inverse);
+    H := if o.Generators == "Octics" then octicGenerators(A, Constraint => o.Constraint)
+        else sixteenOctics(A, Constraint => o.Constraint);
+    Hp := changeImageCoordinates(sub(matrix{H}, R), Minv | Minv);
+    K := ideal Hp + sub(multiviewSquare Ap, R);
+    contained := (gens K) % Jp == 0;
+    missing := select(flatten entries gens Jp, g -> g % K != 0);
+    k := 1;
+    while #missing > 0 and k < o.MaxPower do (
+        k = k + 1;
+        missing = select(missing, g -> g^k % K != 0));
+    new HashTable from {
+        "generators" => #H,
+        "contained" => contained,
+        "power" => if #missing == 0 then k else null,
+        "missing" => #missing,
+        "certified" => contained and #missing == 0})
+
 -- Conjecture 6
 conjecturedGeneratorCount = method()
 conjecturedGeneratorCount ZZ := ZZ => n -> (

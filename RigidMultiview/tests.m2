@@ -153,3 +153,54 @@ K = multiPointIdeal(A, {x_0 + 2*x_1 - x_3});
 assert(dim K - 2 == 2);
 assert(tally degrees K === tally {{1,1}, {1,1}, {1,1}, {2,0}, {1,1}, {0,2}} or dim K == 4);
 ///
+
+-- Theorem 7 by computation: n = 2 (power 1 = Corollary 2) and n = 3 (squares suffice; with
+-- MaxPower 1 the certificate must fail, since the octics do not generate J_A); bad input
+TEST ///
+A = randomCameras(2, Seed => 2, CoefficientRing => ZZ/32003);
+c = radicalCertificate A;
+assert(c#"certified" and c#"power" == 1 and c#"generators" == 9);
+A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
+c = radicalCertificate(A, MaxPower => 1);
+assert(c#"contained" and not c#"certified" and c#"power" === null and c#"missing" > 0);
+c = radicalCertificate A;
+assert(c#"certified" and c#"power" == 2 and c#"generators" == 81);
+assert(try (radicalCertificate(A, Generators => "All"); false) else true);
+assert(try (radicalCertificate(A, MaxPower => 0); false) else true);
+A2 = randomCameras(2, Seed => 2, CoefficientRing => ZZ/32003);
+assert(try (radicalCertificate(A2, Generators => "Sixteen"); false) else true);
+///
+
+-- groebnerFanDegrees: a universal Groebner basis through gfan, with and without a symmetry
+-- (the two must agree); bad symmetries and a non-homogeneous ideal are refused
+TEST ///
+S = ZZ/32003[x_1,x_2,y_1,y_2, Degrees => {{1,0},{1,0},{0,1},{0,1}}];
+K = ideal(x_1*y_1 + x_2*y_2, x_1^2*y_2 - x_2^2*y_1);
+U = groebnerFanDegrees K;
+assert(U#"bases" == 10 and U#"size" == 8);
+assert(U#"degrees" === tally {{1,1}, {2,1}, {2,2}, {2,2}, {2,3}, {2,3}, {3,1}, {3,1}});
+V = groebnerFanDegrees(K, Symmetries => {{1,0,3,2}});
+assert(V#"bases" == 5 and V#"group_order" == 2 and V#"degrees" === U#"degrees");
+assert(isSubset(apply(flatten entries gens gb K, degree), keys U#"degrees"));
+assert(try (groebnerFanDegrees(K, Symmetries => {{1,0,2,3}}); false) else true);
+assert(try (groebnerFanDegrees(K, Symmetries => {{1,1,2,3}}); false) else true);
+assert(try (groebnerFanDegrees ideal(x_1^2 - x_2); false) else true);
+///
+
+-- imageDimension (Corollary 13): a triangle (1,1,1) has a 6-dimensional image; with (11),
+-- (1,1,4), two 6-dimensional components over ZZ/32009; a plane in P^3 has a 2-dimensional
+-- image; bad input
+TEST ///
+kk = ZZ/32009;
+A = randomCameras(2, Seed => 1, CoefficientRing => kk);
+c = imageDimension(A, triangleConstraints({1,1,1}, CoefficientRing => kk));
+assert(#c == 1 and (first c)#"certified" and (first c)#"rank" == 6);
+c = imageDimension(A, triangleConstraints({1,1,4}, CoefficientRing => kk));
+assert(apply(c, x -> (x#"component_dim", x#"rank")) == {(6,6), (6,6)});
+W = kk[X_0..X_3];
+c = imageDimension(A, {X_0 + 2*X_1 - X_3});
+assert(#c == 1 and (first c)#"rank" == 2);
+assert(try (imageDimension(randomCameras(2, Seed => 1), {X_0}); false) else true);
+assert(try (imageDimension(A, {}); false) else true);
+assert(try (imageDimension(A, {(ring X_0)_0 * 0 + X_0, (kk[y])_0}); false) else true);
+///

@@ -41,10 +41,10 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
 #: per paper and profile: the M2 spec
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
-              "section4": ["example14", "corollary13_world"]},
+              "theorem7": True, "section4": ["example14", "corollary13_world", "corollary13"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
-             "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
+             "theorem7": True, "corollary9": True, "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
 }
 
 

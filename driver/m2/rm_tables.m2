@@ -7,8 +7,10 @@
 -- "field": the prime p of ZZ/p (0 for QQ); "integer_cameras": draw the cameras over QQ and
 -- reduce them mod p (default: draw them over the field).  For every n and seed: cameras from
 -- randomCameras(n, Seed => seed), J_A, its minimal generators by multidegree and by symmetry
--- class; for n = 2 also the Betti table, multidegree, Corollary 2 and Remark 5; for n = 3 the
--- Betti table when "betti3" is set.  Nothing is copied from the paper.
+-- class; for n = 2 also the Betti table, multidegree, Corollary 2, Theorem 7 and Remark 5; for
+-- the seeds in "remark5_ugb" Remark 5's universal Groebner basis through gfan; for
+-- n = 3 the Betti table when "betti3" is set, Theorem 7 when "theorem7" is set, Corollary 9 when
+-- "corollary9" is set (powers up to "max_power", default 3).  Nothing is copied from the paper.
 
 needsPackage "JSON";
 repoRoot = realpath(currentFileDirectory | "../..") | "/";
@@ -45,6 +47,9 @@ classesData = J -> (
         "counts" => new HashTable from apply(C, c -> degreeString c#"class" => c#"count"),
         "constant_on_orbits" => all(C, c -> c#"constant"),
         "orbit_totals" => new HashTable from apply(C, c -> degreeString c#"class" => c#"total")})
+
+-- "power" is left out when no power up to MaxPower worked
+certificateData = c -> new HashTable from select(pairs c, kv -> kv#1 =!= null)
 
 byTotalDegree = J -> (
     T := tally apply(degrees J, d -> sum d);
@@ -86,10 +91,31 @@ for nk in sort keys seeds do (
             row#"multidegree_equals_printed" = (M == printedMultidegree);
             row#"multidegree_terms" = #terms M;
             row#"corollary2" = (J == multiviewSquare A + ideal octicGenerators A);
+            row#"theorem7" = certificateData radicalCertificate A;
             row#"sparse_equals_eliminate" = (J == rigidMultiviewIdeal(A, Strategy => "Eliminate"));
             G := gens gb J;
             row#"remark5_gb_is_minimal" = (numcols G == numgens J);
-            row#"remark5_gb_degrees" = sort apply(flatten entries G, g -> degreeString degree g));
+            row#"remark5_gb_degrees" = sort apply(flatten entries G, g -> degreeString degree g);
+            -- Remark 5's universal Groebner basis (gfan), for the seeds listed in "remark5_ugb";
+            -- swapping u and v fixes J_A, so gfan lists one basis per orbit of that swap
+            if spec#?"remark5_ugb" and member(s, spec#"remark5_ugb") then (
+                t4 := cpuTime();
+                U := groebnerFanDegrees(J, Symmetries => {toList(6 .. 11) | toList(0 .. 5)});
+                degs := sort apply(keys U#"degrees", degreeString);
+                row#"remark5_ugb" = new HashTable from {"bases" => U#"bases", "size" => U#"size",
+                    "degrees" => new HashTable from apply(keys U#"degrees", d -> degreeString d => U#"degrees"#d),
+                    "octics_and_quadrics" => (degs == {"0011", "1100", "2222"})};
+                row#"ms_remark5_ugb" = ms(cpuTime() - t4)));
+        -- Theorem 7 (and Corollary 9 when asked for) by the power certificate of radicalCertificate
+        if n == 3 and spec#?"theorem7" and spec#"theorem7" then (
+            t2 := cpuTime();
+            row#"theorem7" = certificateData radicalCertificate A;
+            row#"ms_theorem7" = ms(cpuTime() - t2));
+        if n == 3 and spec#?"corollary9" and spec#"corollary9" then (
+            t3 := cpuTime();
+            row#"corollary9" = certificateData radicalCertificate(A, Generators => "Sixteen",
+                MaxPower => (if spec#?"max_power" then spec#"max_power" else 3));
+            row#"ms_corollary9" = ms(cpuTime() - t3));
         if n == 3 and spec#?"betti3" and spec#"betti3" then (
             -- Table 1 is the Betti table in the total degree; minimalBetti (Schreyer's fast
             -- nonminimal resolution, then minimalization) needs the standard grading and takes
@@ -129,10 +155,19 @@ if #section4 > 0 then (
             concatenate apply(d, toString) => new HashTable from {"dim" => dim I,
                 "component_dims" => apply(decompose I, P -> dim P)})));
     if member("corollary13", section4) then (
-        stderr << "rm_tables: Corollary 13" << endl;
+        -- the dimension of the image of V(Q12, Q13, Q23) under psi_A, certified per component by
+        -- imageDimension (rank of the differential at a smooth rational point = component
+        -- dimension).  Over ZZ/32009: with (11) the variety splits over Q(i) into two components,
+        -- which have rational points only where -1 is a square (p = 1 mod 4; 32003 is 3 mod 4)
+        stderr << "rm_tables: Corollary 13, dimension of the image" << endl;
+        k13 := ZZ/32009;
+        A13 := randomCameras(2, Seed => s4seed, CoefficientRing => k13);
         S4#"corollary13" = new HashTable from apply({{1,1,1}, {1,1,4}}, d -> (
-            K := multiPointIdeal(A, triangleConstraints(d, CoefficientRing => kk));
-            concatenate apply(d, toString) => new HashTable from {"dim" => dim K - 6, "gens" => numgens K})));
+            comps := imageDimension(A13, triangleConstraints(d, CoefficientRing => k13));
+            concatenate apply(d, toString) => new HashTable from {
+                "dim" => max apply(comps, c -> if c#"certified" then c#"rank" else -1),
+                "certified" => all(comps, c -> c#"certified"),
+                "component_dims" => apply(comps, c -> c#"component_dim"), "field" => "ZZ/32009"})));
     if member("proposition12", section4) then (
         stderr << "rm_tables: Proposition 12" << endl;
         x := local x;
