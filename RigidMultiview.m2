@@ -10,7 +10,6 @@ newPackage(
     Headline => "multiview and rigid multiview varieties of n cameras",
     Keywords => {"Algebraic Geometry", "Commutative Algebra"},
     AuxiliaryFiles => true,
-    PackageImports => {"gfanInterface"},
     DebuggingMode => false
     )
 
@@ -22,7 +21,7 @@ export {
     -- rigid multiview ideal
     "rigidMultiviewIdeal", "distanceConstraint", "Constraint", "GroebnerStrategy", "ImageCoordinates",
     -- generators and counts
-    "octicGenerators", "sixteenOctics", "Rows", "conjecturedGeneratorCount",
+    "octicGenerators", "sixteenOctics", "tensorOctics", "Rows", "conjecturedGeneratorCount",
     "multidegreeClasses", "formatClasses", "radicalCertificate", "Generators", "MaxPower",
     "groebnerFanDegrees", "Symmetries",
     -- Section 4

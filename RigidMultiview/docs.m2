@@ -43,6 +43,7 @@ Subnodes
   rigidMultiviewIdeal
   octicGenerators
   sixteenOctics
+  tensorOctics
   radicalCertificate
   groebnerFanDegrees
   conjecturedGeneratorCount
@@ -410,6 +411,39 @@ SeeAlso
 
 doc ///
 Key
+  tensorOctics
+  (tensorOctics, List)
+  [tensorOctics, Constraint]
+Headline
+  the polynomials (7) built from the quadrilinear form T of the constraint
+Usage
+  tensorOctics A
+Inputs
+  A:List
+    two cameras over a field of characteristic not 2
+  Constraint => RingElement
+    as for @TO rigidMultiviewIdeal@
+Outputs
+  :List
+    the 441 polynomials $T(\tilde\wedge_5 B_i, \tilde\wedge_5 B_j, \tilde\wedge_5 C_k, \tilde\wedge_5 C_l)$,
+    $1 \leq i \leq j \leq 6$, $1 \leq k \leq l \leq 6$, in the order $(i,j)$ then $(k,l)$
+Description
+  Text
+    $T$ is the quadrilinear form with $Q(X,Y) = T(X,X,Y,Y)$, symmetric in its first two and in its
+    last two arguments.  The paper states that the 441 polynomials span a space of dimension 126
+    whose image modulo $I_A(u) + I_A(v)$ has dimension 9:
+  Example
+    A = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+    P = tensorOctics A;
+    #unique P, rank last coefficients matrix{P}
+    J = rigidMultiviewIdeal A;
+    all(P, f -> f % J == 0)
+SeeAlso
+  octicGenerators
+///
+
+doc ///
+Key
   sixteenOctics
   (sixteenOctics, List)
   [sixteenOctics, Constraint]
@@ -507,16 +541,19 @@ Inputs
 Outputs
   :HashTable
     {\tt "bases"}: the number of reduced Groebner bases gfan listed (orbit representatives);
-    {\tt "group_order"}; {\tt "size"}: the number of polynomials in the universal Groebner
-    basis (the union of all reduced Groebner bases, up to scalars, closed under the group);
-    {\tt "degrees"}: a tally of their multidegrees
+    {\tt "group_order"}; {\tt "leading_monomials"}: their total number of elements;
+    {\tt "degrees"}: the sorted list of multidegrees of the elements of the universal Groebner
+    basis (the union of all reduced Groebner bases), closed under the group
 Description
   Text
     Remark 5 states that for two cameras a universal Groebner basis of $J_A$ consists of octics
     of degree $(2,2,2,2)$ and the two quadrics.  Swapping $u$ and $v$ fixes $J_A$ (the distance
     constraint is symmetric), which halves gfan's work; still, the Groebner fan of $J_A$ has
-    thousands of maximal cones, so the reproduction runs this in its full profile.  A small
-    bigraded example:
+    thousands of maximal cones (2628 orbits, 225 MB of gfan output, about nine minutes for one
+    choice of cameras over ZZ/32003), so the quick reproduction does it for one seed.  gfan is
+    run through @TO findProgram@; only the leading monomials of its output (gfan's
+    {\tt _leadingterms}) are read, since each element is multihomogeneous.  A small bigraded
+    example:
   Example
     S = ZZ/32003[x_1,x_2,y_1,y_2, Degrees => {{1,0},{1,0},{0,1},{0,1}}];
     K = ideal(x_1*y_1 + x_2*y_2, x_1^2*y_2 - x_2^2*y_1);

@@ -20,6 +20,39 @@ octicGenerators List := List => o -> A -> (
         substituteConstraint(Q, cramerPoint(triangulationMatrix(A, p#0, p#1, U), i),
             cramerPoint(triangulationMatrix(A, q#0, q#1, V), l)))
 
+-- T(X1, X2, Y1, Y2), the quadrilinear form with Q(X, Y) = T(X, X, Y, Y) symmetric in (X1, X2) and
+-- in (Y1, Y2), evaluated through symmetric products: with c_(ab,cd) the coefficient of
+-- X_a X_b Y_c Y_d (a <= b, c <= d) in Q and S[a,b] = (X1_a X2_b + X2_a X1_b) / 2,
+-- T = sum c_(ab,cd) S[a,b] S'[c,d].  (Characteristic not 2.)
+symmetricProducts = (X1, X2) -> apply(select(toList((0, 0) .. (3, 3)), p -> p#0 <= p#1),
+    p -> (X1_(p#0, 0) * X2_(p#1, 0) + X2_(p#0, 0) * X1_(p#1, 0)) / 2)
+constraintCoefficients = Q -> (
+    T := ring Q;
+    ab := select(toList((0, 0) .. (3, 3)), p -> p#0 <= p#1);
+    matrix apply(ab, p -> apply(ab, r ->
+        coefficient(T_(p#0) * T_(p#1) * T_(4 + r#0) * T_(4 + r#1), Q))))
+
+-- (7), two cameras: T(cramer B_i, cramer B_j, cramer C_k, cramer C_l) for 1 <= i <= j <= 6 and
+-- 1 <= k <= l <= 6 (441 polynomials of degree (2,2,2,2))
+tensorOctics = method(Options => {Constraint => null})
+tensorOctics List := List => o -> A -> (
+    fn := "tensorOctics";
+    A = checkGeneralPosition(fn, A);
+    if #A != 2 then error(fn | ": (7) is stated for n = 2 cameras, got " | toString(#A));
+    kk := ring first A;
+    if char kk == 2 then error(fn | ": polarization needs a field of characteristic not 2");
+    Q := constraintFor(fn, A, o);
+    R := rigidRing(2, CoefficientRing => kk);
+    (U, V) := pointMatrices R;
+    Bs := apply(6, i -> cramerPoint(triangulationMatrix(A, 1, 2, U), i + 1));
+    Cs := apply(6, i -> cramerPoint(triangulationMatrix(A, 1, 2, V), i + 1));
+    ij := select(toList((0, 0) .. (5, 5)), p -> p#0 <= p#1);
+    -- rows: the 21 pairs i <= j, columns: the 10 symmetric products; the u and v parts apart
+    SB := matrix apply(ij, p -> symmetricProducts(Bs#(p#0), Bs#(p#1)));
+    SC := matrix apply(ij, p -> symmetricProducts(Cs#(p#0), Cs#(p#1)));
+    G := sub(constraintCoefficients Q, R);
+    flatten entries (SB * G * transpose SC))
+
 -- Corollary 9: the 16 polynomials Q(cramer B_i^{1a}, cramer C_k^{1b}), a, b in {2,3}, i, k in {1,2}
 sixteenOctics = method(Options => {Constraint => null})
 sixteenOctics List := List => o -> A -> (

@@ -177,11 +177,11 @@ TEST ///
 S = ZZ/32003[x_1,x_2,y_1,y_2, Degrees => {{1,0},{1,0},{0,1},{0,1}}];
 K = ideal(x_1*y_1 + x_2*y_2, x_1^2*y_2 - x_2^2*y_1);
 U = groebnerFanDegrees K;
-assert(U#"bases" == 10 and U#"size" == 8);
-assert(U#"degrees" === tally {{1,1}, {2,1}, {2,2}, {2,2}, {2,3}, {2,3}, {3,1}, {3,1}});
+assert(U#"bases" == 10 and U#"leading_monomials" == 34);
+assert(U#"degrees" == {{1,1}, {2,1}, {2,2}, {2,3}, {3,1}});
 V = groebnerFanDegrees(K, Symmetries => {{1,0,3,2}});
-assert(V#"bases" == 5 and V#"group_order" == 2 and V#"degrees" === U#"degrees");
-assert(isSubset(apply(flatten entries gens gb K, degree), keys U#"degrees"));
+assert(V#"bases" == 5 and V#"group_order" == 2 and V#"degrees" == U#"degrees");
+assert(isSubset(apply(flatten entries gens gb K, degree), U#"degrees"));
 assert(try (groebnerFanDegrees(K, Symmetries => {{1,0,2,3}}); false) else true);
 assert(try (groebnerFanDegrees(K, Symmetries => {{1,1,2,3}}); false) else true);
 assert(try (groebnerFanDegrees ideal(x_1^2 - x_2); false) else true);
@@ -203,4 +203,19 @@ assert(#c == 1 and (first c)#"rank" == 2);
 assert(try (imageDimension(randomCameras(2, Seed => 1), {X_0}); false) else true);
 assert(try (imageDimension(A, {}); false) else true);
 assert(try (imageDimension(A, {(ring X_0)_0 * 0 + X_0, (kk[y])_0}); false) else true);
+///
+
+-- (7): 441 distinct polynomials T(B_i, B_j, C_k, C_l) spanning 126 dimensions, 9 modulo
+-- I_A(u) + I_A(v); on the diagonal they are Q(B_i, C_k)
+TEST ///
+debug RigidMultiview;
+A = randomCameras(2, Seed => 3, CoefficientRing => ZZ/32003);
+P = tensorOctics A;
+assert(#P == 441 and #unique P == 441 and all(P, f -> degree f == {2,2,2,2}));
+assert(rank last coefficients matrix{P} == 126);
+assert(rank last coefficients(matrix{P} % multiviewSquare A) == 9);
+ij = select(toList((0,0)..(5,5)), p -> p#0 <= p#1);
+O = octicGenerators(A, Rows => {1,2,3,4,5,6});
+assert(O == flatten apply(6, i -> apply(6, k -> P#(21 * position(ij, p -> p == (i,i)) + position(ij, p -> p == (k,k))))));
+assert(try (tensorOctics randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003); false) else true);
 ///

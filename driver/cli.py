@@ -1,22 +1,113 @@
-"""Command line: `avdriver {reproduce,bench} ...` (`--help` on each)."""
+"""Command line: ``avdriver {run,status,retry,report,reproduce,job,bench} ...`` (``--help`` on each).
+
+``run`` computes a paper's sweep into the results store (resumable: finished jobs
+are skipped), ``report`` compares the store with the papers' tables and writes
+tables/reproduced/, ``reproduce`` does both, ``status`` and ``retry`` look after
+failed jobs, ``job`` recomputes a single spec, ``bench`` times strategies.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
 from . import REPO_ROOT
 from .errors import DriverError
-from .reproduce import PAPERS, PROFILES
+from .reproduce import DEFAULT_STORE, PAPERS, PROFILES
+
+
+def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
+    p.add_argument("--paper", choices=sorted(PAPERS), default="dv", help="which paper (default: dv)")
+    p.add_argument("--profile", choices=sorted(PROFILES), default="quick",
+                   help="quick (default; reduced repetition counts) or full (the papers' counts)")
+    p.add_argument("--store", default=str(DEFAULT_STORE), help=f"results store (default: {DEFAULT_STORE})")
+    if with_exec:
+        p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="Dask scheduler address (tcp://host:port); default: a local process pool")
+        p.add_argument("--workers", type=int, default=None, help="local pool size (default: the cores)")
+        p.add_argument("--batch-size", type=int, default=10, help="jobs sharing one M2 process (default 10)")
+        p.add_argument("--timeout", type=float, default=3600.0, help="wall-clock limit per job, seconds")
+        p.add_argument("--memory-mb", type=int, default=None, help="address-space limit per M2 process, MB")
+        p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _exec_kwargs(args: argparse.Namespace) -> dict:
+    if args.workers is not None and args.workers < 1:
+        raise DriverError(f"--workers must be at least 1, got {args.workers}")
+    if args.batch_size < 1:
+        raise DriverError(f"--batch-size must be at least 1, got {args.batch_size}")
+    return dict(store_path=Path(args.store), scheduler=args.scheduler, workers=args.workers,
+                batch_size=args.batch_size, timeout=args.timeout, memory_mb=args.memory_mb,
+                progress=not args.no_progress)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .reproduce import run
+    stats = run(args.paper, args.profile, **_exec_kwargs(args))
+    return 0 if stats.failed == 0 else 3
+
+
+def _report(args: argparse.Namespace) -> int:
+    from .reproduce import report
+    summary = report(args.paper, args.profile, Path(args.out), " ".join(sys.argv), store_path=Path(args.store))
+    print(f"wrote {args.out}: {sum(c['✓'] for c in summary.values())} ✓, "
+          f"{sum(c['✗'] for c in summary.values())} ✗")
+    return 0
 
 
 def _reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
-    summary = reproduce(args.paper, args.profile, Path(args.out), args.timeout, " ".join(sys.argv))
-    bad = sum(c["✗"] for c in summary.values())
-    print(f"wrote {args.out}: {sum(c['✓'] for c in summary.values())} ✓, {bad} ✗")
+    kw = _exec_kwargs(args)
+    timeout = kw.pop("timeout")
+    summary = reproduce(args.paper, args.profile, Path(args.out), timeout, " ".join(sys.argv), **kw)
+    print(f"wrote {args.out}: {sum(c['✓'] for c in summary.values())} ✓, "
+          f"{sum(c['✗'] for c in summary.values())} ✗")
     return 0
+
+
+def _status(args: argparse.Namespace) -> int:
+    from .store import Store, canonical
+    if not Path(args.store).exists():
+        raise DriverError(f"no results store at {args.store}")
+    with Store(args.store) as store:
+        summary = store.summary()
+        if not summary:
+            print(f"{args.store}: empty")
+        for sweep, counts in summary.items():
+            print(f"{sweep}: " + ", ".join(f"{counts[k]} {k}" for k in sorted(counts)))
+        for r in store.records(status=None):
+            if r.status != "done":
+                first = (r.error or "").strip().splitlines()[:1]
+                print(f"  {r.status} ({r.reason}, {r.attempts} attempt(s)): {canonical(r.spec)}"
+                      + (f"\n      {first[0]}" if first else "")
+                      + f"\n      recompute: python3 -m driver job '{canonical(r.spec)}'")
+    return 0
+
+
+def _retry(args: argparse.Namespace) -> int:
+    from .reproduce import run, sweep_name
+    from .store import Store
+    if not Path(args.store).exists():
+        raise DriverError(f"no results store at {args.store}")
+    with Store(args.store) as store:
+        n = store.reset_failed(sweep_name(args.paper, args.profile))
+    print(f"retrying {n} failed job(s) of {sweep_name(args.paper, args.profile)}")
+    stats = run(args.paper, args.profile, **_exec_kwargs(args))
+    return 0 if stats.failed == 0 else 3
+
+
+def _job(args: argparse.Namespace) -> int:
+    from .jobs import run_batch, validate
+    try:
+        spec = json.loads(args.spec)
+    except json.JSONDecodeError as exc:
+        raise DriverError(f"malformed spec: not JSON ({exc})") from exc
+    validate(spec)
+    [o] = run_batch([spec], timeout=args.timeout, memory_mb=args.memory_mb)
+    print(json.dumps(o, indent=1, sort_keys=True))
+    return 0 if o["status"] == "done" else 3
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -26,16 +117,48 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="avdriver", description=__doc__)
+    p = argparse.ArgumentParser(prog="avdriver", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("reproduce", help="recompute a paper's tables and write tables/reproduced/",
-                       description="Recompute every table of a paper with the M2 packages, compare "
-                                   "cell by cell with tables/paper/, write Markdown reports.")
-    r.add_argument("--paper", choices=sorted(PAPERS), default="dv", help="which paper (default: dv)")
-    r.add_argument("--profile", choices=sorted(PROFILES), default="quick", help="quick (default) or full")
-    r.add_argument("--out", default=str(REPO_ROOT / "tables" / "reproduced"), help="output folder")
-    r.add_argument("--timeout", type=float, default=3600.0, help="wall-clock limit for the M2 job, seconds")
-    r.set_defaults(func=_reproduce)
+    out_default = str(REPO_ROOT / "tables" / "reproduced")
+
+    r = sub.add_parser("run", help="compute a paper's sweep into the results store (resumable)",
+                       description="Run every job of a paper's sweep that the store does not hold yet.")
+    _sweep_args(r)
+    r.set_defaults(func=_run)
+
+    rp = sub.add_parser("report", help="compare the store with tables/paper/ and write tables/reproduced/",
+                        description="Write the Markdown reports from the results in the store (no computing).")
+    _sweep_args(rp, with_exec=False)
+    rp.add_argument("--out", default=out_default, help="output folder")
+    rp.set_defaults(func=_report)
+
+    rr = sub.add_parser("reproduce", help="run, then report",
+                        description="Recompute every table of a paper (resuming from the store), compare "
+                                    "cell by cell with tables/paper/, write Markdown reports.")
+    _sweep_args(rr)
+    rr.add_argument("--out", default=out_default, help="output folder")
+    rr.set_defaults(func=_reproduce)
+
+    st = sub.add_parser("status", help="what the store holds, and the failed jobs",
+                        description="Per sweep: jobs done / failed / timed out; each failed job with its "
+                                    "reason and a command to recompute it.")
+    st.add_argument("--store", default=str(DEFAULT_STORE))
+    st.set_defaults(func=_status)
+
+    rt = sub.add_parser("retry", help="rerun the failed jobs of a sweep",
+                        description="Forget the failed and timed-out jobs of a sweep, then run it again.")
+    _sweep_args(rt)
+    rt.set_defaults(func=_retry)
+
+    j = sub.add_parser("job", help="compute one job spec and print its outcome as JSON",
+                       description="Recompute a single job, e.g. "
+                                   "python3 -m driver job '{\"kind\":\"rm\",\"n\":2,\"seed\":7,\"field\":32003}'")
+    j.add_argument("spec", help="the job spec, JSON")
+    j.add_argument("--timeout", type=float, default=3600.0)
+    j.add_argument("--memory-mb", type=int, default=None)
+    j.set_defaults(func=_job)
+
     b = sub.add_parser("bench", help="time the packages' strategies against plain elimination",
                        description="Time each table row by the package's strategy and by plain "
                                    "elimination in the same run; print ratios.")

@@ -67,12 +67,25 @@ def _tail(text: str, lines: int = 30) -> str:
     return "\n".join(text.strip().splitlines()[-lines:])
 
 
+def _limit_memory(memory_mb: int | None):
+    """preexec_fn for the M2 process: cap its address space (RLIMIT_AS)."""
+    if memory_mb is None:
+        return None
+
+    def apply() -> None:
+        import resource
+        limit = int(memory_mb) * 1024 * 1024
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    return apply
+
+
 def run_script(script: str | Path, spec: dict[str, Any], timeout: float = 3600.0,
-               heap_mb: int | None = None) -> dict[str, Any]:
+               heap_mb: int | None = None, memory_mb: int | None = None) -> dict[str, Any]:
     """Run ``M2 --script SCRIPT SPEC.json OUT.json`` and return the parsed OUT.json.
 
-    Raises :class:`M2Failure` (with ``reason`` one of ``timeout``, ``error``,
-    ``no-json``, ``invalid-json``) when the job does not produce a result.
+    ``memory_mb`` caps the M2 process's address space.  Raises :class:`M2Failure`
+    (with ``reason`` one of ``timeout``, ``memory``, ``error``, ``no-json``,
+    ``invalid-json``) when the job does not produce a result.
     """
     check_spec(spec)
     script = Path(script)
@@ -90,13 +103,18 @@ def run_script(script: str | Path, spec: dict[str, Any], timeout: float = 3600.0
         spec_path.write_text(json.dumps(spec))
         proc = subprocess.Popen([exe, "--script", str(script), str(spec_path), str(out_path)],
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                env=env, cwd=tmp, start_new_session=True)
+                                env=env, cwd=tmp, start_new_session=True,
+                                preexec_fn=_limit_memory(memory_mb))
         try:
             stdout, stderr = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             stdout, stderr = proc.communicate()
             raise M2Failure(f"{script.name} timed out after {timeout:g} s", "timeout", _tail(stderr))
+        if proc.returncode != 0 and ("out of memory" in stderr or "GC Warning: Out of Memory" in stderr
+                                     or "std::bad_alloc" in stderr):
+            raise M2Failure(f"{script.name} ran out of memory (limit {memory_mb} MB):\n{_tail(stderr)}",
+                            "memory", _tail(stderr))
         if proc.returncode != 0:
             raise M2Failure(f"{script.name} exited with status {proc.returncode}:\n{_tail(stderr)}",
                             "error", _tail(stderr))

@@ -78,21 +78,31 @@ def load_table(path: Path, prefix: str) -> PaperTable:
 
 def resolve(data: Any, path: str, default: Any = _MISSING) -> list[Any]:
     """All values at ``path`` ("a/b/*/c"); a missing last key gives ``default``."""
-    values = [data]
+    return [v for _, v in resolve_items(data, path, default)]
+
+
+def _sort_key(k: str) -> tuple[int, Any]:
+    return (0, int(k)) if k.isdigit() else (1, k)
+
+
+def resolve_items(data: Any, path: str, default: Any = _MISSING) -> list[tuple[str, Any]]:
+    """Like :func:`resolve`, with each value's place: the path with ``*`` replaced by the key."""
+    values: list[tuple[str, Any]] = [("", data)]
     parts = path.split("/")
     for i, part in enumerate(parts):
         nxt = []
-        for v in values:
+        for where, v in values:
+            here = f"{where}/{part}" if where else part
             if part == "*":
                 if isinstance(v, dict):
-                    nxt.extend(v[k] for k in sorted(v))
+                    nxt.extend((f"{where}/{k}" if where else k, v[k]) for k in sorted(v, key=_sort_key))
                 continue
             if isinstance(v, dict) and part in v:
-                nxt.append(v[part])
+                nxt.append((here, v[part]))
             elif isinstance(v, list) and part.isdigit() and int(part) < len(v):
-                nxt.append(v[int(part)])
+                nxt.append((here, v[int(part)]))
             elif i == len(parts) - 1 and default is not _MISSING and isinstance(v, dict):
-                nxt.append(default)
+                nxt.append((here, default))
         values = nxt
     return values
 

@@ -7,7 +7,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from .paperdata import Cell, PaperTable, resolve, terms_present
+from .paperdata import Cell, PaperTable, resolve_items, terms_present
 
 OK, BAD, MISSING = "✓", "✗", "—"
 
@@ -17,6 +17,7 @@ class Verdict:
     cell: Cell
     ours: list[Any]
     note: str | None
+    places: list[str] | None = None  # where each value of ``ours`` was found (path with seeds)
 
     @property
     def status(self) -> str:
@@ -29,12 +30,28 @@ def compare(table: PaperTable, computed: dict[str, Any], notes: dict[str, Any]) 
     cell_notes = notes.get("cells", {})
     out = []
     for c in table.cells:
-        ours = resolve(computed, c.path, c.default)
+        items = resolve_items(computed, c.path, c.default)
+        ours = [v for _, v in items]
         if c.kind == "terms":  # a printed list of terms: how many of them do we find?
             ours = [terms_present(c.paper, o) for o in ours]
             c = replace(c, paper=len(c.paper))
-        out.append(Verdict(c, ours, cell_notes.get(c.ident)))
+        out.append(Verdict(c, ours, cell_notes.get(c.ident), [w for w, _ in items]))
     return out
+
+
+def deviating_runs(verdicts: list[Verdict], command_for=None) -> list[str]:
+    """One line per run (seed) whose value differs from the paper, for cells over many seeds,
+    with a command that recomputes that run alone."""
+    lines = []
+    for v in verdicts:
+        if "*" not in v.cell.path or v.places is None or len(v.ours) < 2:
+            continue
+        for where, value in zip(v.places, v.ours):
+            if value != v.cell.paper:
+                cmd = command_for(where) if command_for else None
+                lines.append(f"- `{v.cell.ident}` at `{where}`: {_fmt(value)} (paper {_fmt(v.cell.paper)})"
+                             + (f"; recompute: `{cmd}`" if cmd else ""))
+    return lines
 
 
 def _fmt(v: Any) -> str:
@@ -114,7 +131,7 @@ def counts(verdicts: list[Verdict]) -> dict[str, int]:
 
 
 def write_table_report(out_dir: Path, stem: str, table: PaperTable, verdicts: list[Verdict],
-                       notes: dict[str, Any], prov: dict[str, Any]) -> dict[str, int]:
+                       notes: dict[str, Any], prov: dict[str, Any], command_for=None) -> dict[str, int]:
     body = render_table(table, verdicts) if table.rows else render_cells(verdicts)
     used = {v.note for v in verdicts if v.note} | set(notes.get("always", {}).get(table.name, []))
     unexplained = [v for v in verdicts if v.status == BAD and not v.note]
@@ -132,6 +149,11 @@ def write_table_report(out_dir: Path, stem: str, table: PaperTable, verdicts: li
     if unexplained:
         parts.append("Unexplained mismatches: " + ", ".join(f"`{v.cell.ident}`" for v in unexplained))
         parts.append("")
+    deviating = deviating_runs(verdicts, command_for)
+    if deviating:
+        parts += ["## Runs that deviate", "",
+                  "A statement over many random choices holds only when every run agrees. These runs do not:", ""]
+        parts += deviating + [""]
     if used:
         parts += ["## Findings", "", render_findings(used, notes)]
     parts += ["## Provenance", "", "```json", json.dumps(prov, indent=1), "```", ""]

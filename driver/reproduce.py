@@ -10,10 +10,13 @@ from typing import Any
 
 from . import REPO_ROOT
 from .errors import DriverError
-from .m2run import run_script
+from .executors import make_executor
+from .m2run import m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
 from .provenance import provenance
 from .report import BAD, MISSING, OK, compare, write_table_report
+from .store import Store, canonical
+from .sweep import SweepStats, run_sweep
 
 
 @dataclass(frozen=True)
@@ -41,10 +44,11 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
 #: per paper and profile: the M2 spec
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
-              "theorem7": True, "section4": ["example14", "corollary13_world", "corollary13"]},
+              "theorem7": True, "remark5_ugb": [1],
+              "section4": ["example14", "corollary13_world", "corollary13"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
-             "theorem7": True, "corollary9": True, "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
+             "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)), "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
 }
 
 
@@ -54,32 +58,129 @@ def get_profile(name: str) -> Profile:
     return PROFILES[name]
 
 
-def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, command: str,
-              log=print) -> dict[str, dict[str, int]]:
-    if paper not in PAPERS:
-        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(PAPERS)}")
+def get_paper(name: str) -> tuple[str, list[tuple[str, str]]]:
+    if name not in PAPERS:
+        raise DriverError(f"unknown paper {name!r}; expected one of {', '.join(PAPERS)}")
+    return PAPERS[name]
+
+
+DEFAULT_STORE = REPO_ROOT / "results" / "store.sqlite"
+
+
+def sweep_name(paper: str, profile: str) -> str:
+    return f"{paper}-{profile}"
+
+
+def rm_jobs(profile: str) -> list[dict[str, Any]]:
+    """The RM sweep: one job per (number of cameras, seed), and one for Section 4."""
+    cfg = RM_SPECS[get_profile(profile).name]
+    field = cfg["field"]
+    specs: list[dict[str, Any]] = []
+    for nk, seeds in cfg["seeds"].items():
+        n = int(nk)
+        for seed in seeds:
+            opts: dict[str, Any] = {}
+            if n == 2 and seed in cfg.get("remark5_ugb", []):
+                opts["remark5_ugb"] = True
+            if n == 3:
+                opts.update({k: True for k in ("betti3", "theorem7", "corollary9") if cfg.get(k)})
+            spec: dict[str, Any] = {"kind": "rm", "n": n, "seed": seed, "field": field}
+            if opts:
+                spec["options"] = opts
+            specs.append(spec)
+    if cfg.get("section4"):
+        specs.append({"kind": "rm_section4", "seed": 1, "field": field, "parts": list(cfg["section4"])})
+    return specs
+
+
+def dv_jobs(profile: str) -> list[dict[str, Any]]:
+    prof = get_profile(profile)
+    _, tables = PAPERS["dv"]
+    return [{"kind": "dv", "seeds": list(prof.seeds), "eliminate": prof.eliminate,
+             "tables": [prefix for _, prefix in tables]}]
+
+
+def paper_jobs(paper: str, profile: str) -> list[dict[str, Any]]:
+    get_paper(paper)
+    return rm_jobs(profile) if paper == "rm" else dv_jobs(profile)
+
+
+def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dict[str, Any], list[int]]:
+    """The computed results of a sweep, from the store, in the layout the paper tables refer to.
+    Jobs without a result are left out (their cells read "not computed")."""
+    if paper == "dv":
+        rec = store.get(specs[0])
+        return (rec.result if rec and rec.status == "done" else {}), list(specs[0]["seeds"])
+    computed: dict[str, Any] = {}
+    seeds: set[int] = set()
+    for spec in specs:
+        rec = store.get(spec)
+        if rec is None or rec.status != "done":
+            continue
+        computed.setdefault("m2_version", rec.m2_version)
+        computed["field"] = f"ZZ/{spec['field']}" if spec["field"] else "QQ"
+        if spec["kind"] == "rm":
+            computed.setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
+            seeds.add(spec["seed"])
+        else:
+            computed["section4"] = rec.result
+    return computed, sorted(seeds)
+
+
+def recompute_command(paper: str, specs: list[dict[str, Any]]):
+    """For a place like "n2/17/...", the command that recomputes that run alone."""
+    by_place = {f"n{s['n']}/{s['seed']}": s for s in specs if s["kind"] == "rm"}
+
+    def command_for(where: str) -> str | None:
+        spec = by_place.get("/".join(where.split("/")[:2]))
+        return None if spec is None else f"python3 -m driver job '{canonical(spec)}'"
+    return command_for if paper == "rm" else None
+
+
+def run(paper: str, profile_name: str, *, store_path: Path = DEFAULT_STORE, scheduler: str | None = None,
+        workers: int | None = None, batch_size: int = 10, timeout: float = 3600.0,
+        memory_mb: int | None = None, progress: bool = True, log=print) -> SweepStats:
+    """Run (or resume) a paper's sweep into the store."""
+    specs = paper_jobs(paper, profile_name)
+    m2_executable()  # a missing M2 is a clear error before any job starts
+    name = sweep_name(paper, profile_name)
+    with Store(store_path) as store, make_executor(scheduler, workers) as ex:
+        log(f"[{paper}] sweep {name}: {len(specs)} jobs, store {store_path}"
+            + (f", Dask scheduler {scheduler}" if scheduler else ""))
+        t0 = time.monotonic()
+        stats = run_sweep(store, name, specs, ex, batch_size=batch_size, timeout=timeout,
+                          memory_mb=memory_mb, progress=progress, label=name)
+        log(f"[{paper}] {stats.line()} ({time.monotonic() - t0:.0f} s)")
+    return stats
+
+
+def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
+           store_path: Path = DEFAULT_STORE, log=print) -> dict[str, dict[str, int]]:
+    """Compare what the store holds for a paper's sweep with tables/paper/ and write the reports."""
     profile = get_profile(profile_name)
-    script, tables = PAPERS[paper]
+    script, tables = get_paper(paper)
+    specs = paper_jobs(paper, profile_name)
+    if not Path(store_path).exists():
+        raise DriverError(f"no results store at {store_path}; run `avdriver run --paper {paper}` first")
+    with Store(store_path) as store:
+        computed, seeds = assemble(paper, specs, store)
+        failed = [r for r in store.records(sweep_name(paper, profile_name)) if r.status != "done"]
     out_dir.mkdir(parents=True, exist_ok=True)
-    if paper == "rm":
-        spec = RM_SPECS[profile.name]
-    else:
-        spec = {"seeds": list(profile.seeds), "eliminate": profile.eliminate,
-                "tables": [prefix for _, prefix in tables]}
-    log(f"[{paper}] computing with M2 ({profile.name} profile) ...")
-    t0 = time.monotonic()
-    computed = run_script(script, spec, timeout=timeout)
-    log(f"[{paper}] M2 finished in {time.monotonic() - t0:.0f} s")
-    prov = provenance(profile.name, spec["seeds"], command)
+    prov = provenance(profile.name, seeds, command)
     prov["m2_script"] = f"driver/m2/{script}"
+    prov["store"] = str(store_path)
+    prov["jobs"] = {"total": len(specs), "failed": len(failed)}
+    if computed.get("m2_version"):
+        prov["m2_version_of_results"] = computed["m2_version"]
     (out_dir / f"{paper}-computed.json").write_text(json.dumps({"provenance": prov, "computed": computed},
                                                                indent=1, sort_keys=True))
     notes = load_notes(paper)
+    command_for = recompute_command(paper, specs)
     summary: dict[str, dict[str, int]] = {}
     for stem, _prefix in tables:
         table = load_table(PAPER_DIR / f"{stem}.json", _prefix)
         verdicts = compare(table, computed, notes)
-        summary[stem] = write_table_report(out_dir, stem, table, verdicts, notes, prov)
+        summary[stem] = write_table_report(out_dir, stem, table, verdicts, notes, prov, command_for)
         c = summary[stem]
         log(f"[{paper}] {stem}: {c[OK]} {OK}  {c[BAD]} {BAD}  {c[MISSING]} not computed")
     if "table3_printed_u33" in computed:
@@ -87,8 +188,20 @@ def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, comm
     if paper == "rm":
         append_betti_tables(out_dir / "rm-results.md", computed)
         append_conjecture6(out_dir / "rm-table2.md", computed)
-    write_summary(out_dir, paper, summary, prov)
+    write_summary(out_dir, paper, summary, prov, failed)
     return summary
+
+
+def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, command: str, *,
+              store_path: Path = DEFAULT_STORE, scheduler: str | None = None, workers: int | None = None,
+              batch_size: int = 10, memory_mb: int | None = None, progress: bool = True,
+              log=print) -> dict[str, dict[str, int]]:
+    """run + report."""
+    get_paper(paper)
+    get_profile(profile_name)
+    run(paper, profile_name, store_path=store_path, scheduler=scheduler, workers=workers,
+        batch_size=batch_size, timeout=timeout, memory_mb=memory_mb, progress=progress, log=log)
+    return report(paper, profile_name, out_dir, command, store_path=store_path, log=log)
 
 
 def betti_table_text(betti: dict[str, Any]) -> str:
@@ -146,7 +259,8 @@ def append_printed_u33(page: Path, computed: dict[str, Any]) -> None:
     page.write_text(text.replace(marker, "\n".join(lines) + "\n" + marker, 1))
 
 
-def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]], prov: dict[str, Any]) -> None:
+def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]], prov: dict[str, Any],
+                  failed: list | None = None) -> None:
     path = out_dir / "README.md"
     rows = {}
     if path.exists():  # keep the other papers' lines
@@ -163,4 +277,8 @@ def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]],
     text += [rows[k] for k in sorted(rows)]
     text += ["", f"Last run ({paper}): commit `{prov['git_commit']}`, Macaulay2 {prov['m2_version']}, "
              f"{prov['gfan_version']}, seeds {prov['seeds']}. Each table page has its own provenance.", ""]
+    if failed:
+        text += [f"Jobs of the {paper} sweep that failed ({len(failed)}; their cells read \"not computed\"; "
+                 "`avdriver status` lists them, `avdriver retry` reruns them):", ""]
+        text += [f"- `{canonical(r.spec)}`: {r.status} ({r.reason})" for r in failed] + [""]
     path.write_text("\n".join(text))

@@ -1,5 +1,6 @@
 """The command line: help on every sub-command, clear errors with non-zero exit."""
 
+import json
 import subprocess
 import sys
 
@@ -12,7 +13,7 @@ def run(*args):
     return subprocess.run([sys.executable, "-m", "driver", *args], capture_output=True, text=True)
 
 
-@pytest.mark.parametrize("sub", [[], ["reproduce"], ["bench"]])
+@pytest.mark.parametrize("sub", [[], ["run"], ["status"], ["retry"], ["report"], ["reproduce"], ["job"], ["bench"]])
 def test_help(sub):
     out = run(*sub, "--help")
     assert out.returncode == 0 and "usage" in out.stdout
@@ -25,6 +26,62 @@ def test_unknown_profile_is_an_error():
 
 def test_missing_m2_says_make_deps(monkeypatch, capsys, tmp_path):
     monkeypatch.setenv("PATH", str(tmp_path))
-    rc = main(["reproduce", "--out", str(tmp_path / "out")])
+    rc = main(["reproduce", "--out", str(tmp_path / "out"), "--store", str(tmp_path / "s.sqlite")])
     assert rc != 0
     assert "make deps" in capsys.readouterr().err
+
+
+def test_unknown_paper_is_an_error():
+    out = run("run", "--paper", "xyz")
+    assert out.returncode != 0 and "invalid choice" in out.stderr
+
+
+def test_malformed_job_specs(capsys):
+    assert main(["job", "{not json"]) == 1
+    assert "malformed spec: not JSON" in capsys.readouterr().err
+    assert main(["job", '{"kind": "rm", "n": 2}']) == 1
+    assert "needs field" in capsys.readouterr().err
+
+
+def test_job_prints_the_outcome(capsys):
+    assert main(["job", '{"kind": "probe", "behaviour": "ok", "value": 3, "seed": 1}']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "done" and out["result"]["square"] == 9
+    assert main(["job", '{"kind": "probe", "behaviour": "error"}']) == 3
+
+
+def test_unreachable_scheduler_exits_non_zero(tmp_path):
+    out = run("run", "--paper", "dv", "--store", str(tmp_path / "s.sqlite"), "--scheduler", "tcp://127.0.0.1:1")
+    assert out.returncode == 1 and "cannot reach the Dask scheduler" in out.stderr
+
+
+def test_status_and_report_need_a_store(tmp_path):
+    out = run("status", "--store", str(tmp_path / "none.sqlite"))
+    assert out.returncode == 1 and "no results store" in out.stderr
+    out = run("report", "--paper", "rm", "--store", str(tmp_path / "none.sqlite"), "--out", str(tmp_path))
+    assert out.returncode == 1 and "no results store" in out.stderr
+
+
+def test_incompatible_store_exits_non_zero(tmp_path):
+    import sqlite3
+    p = tmp_path / "s.sqlite"
+    db = sqlite3.connect(p)
+    db.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)")
+    db.execute("INSERT INTO meta VALUES ('schema_version', '0')")
+    db.commit()
+    db.close()
+    out = run("status", "--store", str(p))
+    assert out.returncode == 1 and "schema version 0" in out.stderr
+
+
+def test_status_lists_failed_jobs_with_a_recompute_command(tmp_path):
+    from driver.store import Store
+    p = tmp_path / "s.sqlite"
+    with Store(p) as st:
+        st.record("rm-quick", {"kind": "rm", "n": 2, "seed": 5, "field": 32003}, "timeout",
+                  reason="timeout", error="rm_tables.m2 timed out after 3 s")
+        st.record("rm-quick", {"kind": "rm", "n": 2, "seed": 6, "field": 32003}, "done", result={})
+    out = run("status", "--store", str(p))
+    assert out.returncode == 0
+    assert "rm-quick: 1 done, 1 timeout" in out.stdout
+    assert "python3 -m driver job '{\"field\":32003,\"kind\":\"rm\",\"n\":2,\"seed\":5}'" in out.stdout

@@ -92,6 +92,13 @@ for nk in sort keys seeds do (
             row#"multidegree_terms" = #terms M;
             row#"corollary2" = (J == multiviewSquare A + ideal octicGenerators A);
             row#"theorem7" = certificateData radicalCertificate A;
+            -- (7): the 441 polynomials T(B_i, B_j, C_k, C_l), their span, and its image modulo
+            -- the (2,2,2,2) part of I_A(u) + I_A(v)
+            P7 := tensorOctics A;
+            row#"eq7" = new HashTable from {"distinct" => #unique select(P7, f -> f != 0),
+                "span" => rank last coefficients matrix{P7},
+                "modulo_multiview" => rank last coefficients(matrix{P7} % multiviewSquare A),
+                "in_J" => (matrix{P7} % J == 0)};
             row#"sparse_equals_eliminate" = (J == rigidMultiviewIdeal(A, Strategy => "Eliminate"));
             G := gens gb J;
             row#"remark5_gb_is_minimal" = (numcols G == numgens J);
@@ -101,9 +108,9 @@ for nk in sort keys seeds do (
             if spec#?"remark5_ugb" and member(s, spec#"remark5_ugb") then (
                 t4 := cpuTime();
                 U := groebnerFanDegrees(J, Symmetries => {toList(6 .. 11) | toList(0 .. 5)});
-                degs := sort apply(keys U#"degrees", degreeString);
-                row#"remark5_ugb" = new HashTable from {"bases" => U#"bases", "size" => U#"size",
-                    "degrees" => new HashTable from apply(keys U#"degrees", d -> degreeString d => U#"degrees"#d),
+                degs := sort apply(U#"degrees", degreeString);
+                row#"remark5_ugb" = new HashTable from {"bases" => U#"bases",
+                    "leading_monomials" => U#"leading_monomials", "degrees" => degs,
                     "octics_and_quadrics" => (degs == {"0011", "1100", "2222"})};
                 row#"ms_remark5_ugb" = ms(cpuTime() - t4)));
         -- Theorem 7 (and Corollary 9 when asked for) by the power certificate of radicalCertificate

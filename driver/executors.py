@@ -1,0 +1,45 @@
+"""Executors behind one ``concurrent.futures`` interface.
+
+* local: a process pool sized to the cores (the default);
+* Dask distributed: ``--scheduler ADDRESS`` (e.g. ``tcp://host:8786``); jobs are
+  submitted through ``Client.get_executor``, which is a ``concurrent.futures.Executor``.
+
+A job whose worker dies is retried by Dask on another worker (``allowed_failures``);
+if it keeps killing workers, its future raises and the sweep records it as failed.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from concurrent.futures import Executor, ProcessPoolExecutor
+from typing import Iterator
+
+from .errors import DriverError
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
+
+
+@contextlib.contextmanager
+def make_executor(scheduler: str | None = None, workers: int | None = None,
+                  connect_timeout: float = 10.0) -> Iterator[Executor]:
+    """A context manager yielding an executor: local process pool or a Dask cluster."""
+    if scheduler is None:
+        with ProcessPoolExecutor(max_workers=workers or default_workers()) as pool:
+            yield pool
+        return
+    try:
+        from distributed import Client
+    except ImportError as exc:  # pragma: no cover - dask is a dependency
+        raise DriverError("--scheduler needs Dask distributed; run `make deps`") from exc
+    try:
+        client = Client(scheduler, timeout=connect_timeout)
+    except (OSError, TimeoutError) as exc:
+        raise DriverError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+    try:
+        # pure=False: the same spec submitted twice (a retry) must run again
+        yield client.get_executor(pure=False)
+    finally:
+        client.close()

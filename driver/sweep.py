@@ -1,0 +1,75 @@
+"""Run a sweep: many job specs through an executor into the store, resumably.
+
+Jobs already ``done`` in the store are skipped; the others are batched, submitted,
+and each outcome is written to the store as soon as its batch returns, so a
+driver killed mid-sweep loses at most the batches that were running.
+"""
+
+from __future__ import annotations
+
+import sys
+from concurrent.futures import Executor, as_completed
+from dataclasses import dataclass
+from typing import Any
+
+from .jobs import make_batches, outcome, run_batch, validate
+from .store import Store, spec_hash
+
+
+@dataclass
+class SweepStats:
+    total: int
+    skipped: int
+    done: int = 0
+    failed: int = 0
+
+    def line(self) -> str:
+        return (f"{self.total} jobs: {self.skipped} already in the store, {self.done} done now, "
+                f"{self.failed} failed")
+
+
+def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: Executor, *,
+              batch_size: int = 10, timeout: float = 3600.0, memory_mb: int | None = None,
+              progress: bool = True, label: str | None = None) -> SweepStats:
+    for s in specs:
+        validate(s)
+    unique = {spec_hash(s): s for s in specs}
+    done = store.done_hashes(unique)
+    pending = [s for h, s in unique.items() if h not in done]
+    stats = SweepStats(total=len(unique), skipped=len(done))
+    batches = make_batches(pending, batch_size)
+    bar = _progress(len(unique), len(done), label or sweep, progress)
+    futures = {executor.submit(run_batch, b, timeout, memory_mb): b for b in batches}
+    try:
+        for fut in as_completed(futures):
+            batch = futures[fut]
+            try:
+                outcomes = fut.result()
+            except Exception as exc:  # the worker died or the executor broke: record, never lose
+                outcomes = [outcome(s, "failed", reason="worker", error=f"{type(exc).__name__}: {exc}")
+                            for s in batch]
+            for o in outcomes:
+                store.record(sweep, o["spec"], o["status"], result=o["result"], reason=o["reason"],
+                             error=o["error"], seconds=o["seconds"], m2_version=o["m2_version"])
+                if o["status"] == "done":
+                    stats.done += 1
+                else:
+                    stats.failed += 1
+            bar.update(len(outcomes))
+    finally:
+        bar.close()
+    return stats
+
+
+class _Quiet:
+    def update(self, n: int) -> None: ...
+    def close(self) -> None: ...
+
+
+def _progress(total: int, initial: int, label: str, enabled: bool):
+    if not enabled:
+        return _Quiet()
+    from tqdm import tqdm
+    # done/total, rate and ETA; on stderr so that the CLI's stdout stays clean
+    return tqdm(total=total, initial=initial, desc=label, unit="job", file=sys.stderr,
+                dynamic_ncols=True, mininterval=1.0)
