@@ -47,6 +47,7 @@ reproduce-tables: deps
 bench: deps
 	$(PYTHON) -m driver bench --paper dv
 	$(PYTHON) -m driver bench --paper rm
+	$(PYTHON) -m driver bench --paper driver
 
 clean:
 	rm -rf build results .pytest_cache

@@ -17,8 +17,10 @@ def _ms(us: int) -> str:
 
 
 def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> dict:
+    if paper == "driver":
+        return bench_driver(log)
     if paper not in SCRIPTS:
-        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}")
+        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)} or driver")
     if repeats < 1:
         raise DriverError("--repeats must be at least 1")
     if paper == "rm":
@@ -49,3 +51,58 @@ def bench_rm(timeout: float, log=print) -> dict:
         log(f"{r['n']:>2} {r['field']:>9} {r['gens']:>5} {r['ms_sparse'] / 1000:9.2f} "
             f"{'-' if back is None else f'{back / 1000:.2f}':>9} {'-' if plain is None else f'{plain / 1000:.2f}':>9} {ratio}")
     return res
+
+
+def bench_driver(log=print, seeds: int = 4) -> dict:
+    """Driver overhead and sweep throughput: M2 start-up per job, batching, local pool vs Dask."""
+    import statistics
+    import tempfile
+    import time
+    from pathlib import Path
+
+    from .executors import make_executor
+    from .jobs import run_batch
+    from .store import Store
+    from .sweep import run_sweep
+
+    out: dict = {}
+    t = []
+    for k in range(3):
+        t0 = time.monotonic()
+        [o] = run_batch([{"kind": "probe", "behaviour": "ok", "seed": k}])
+        t.append(time.monotonic() - t0)
+    out["overhead_s"] = statistics.median(t)
+    log(f"[driver] one trivial M2 job (start-up, JSON in and out): {out['overhead_s']:.2f} s")
+    t0 = time.monotonic()
+    run_batch([{"kind": "probe", "behaviour": "ok", "seed": k} for k in range(20)])
+    out["overhead_batched_s"] = (time.monotonic() - t0) / 20
+    log(f"[driver] the same, 20 jobs in one batch: {out['overhead_batched_s']:.3f} s per job")
+
+    specs = [{"kind": "rm", "n": 2, "seed": s, "field": 32003} for s in range(1, seeds + 1)]
+    dv = [{"kind": "dv", "seeds": [1], "eliminate": False, "tables": ["table1"]}]
+
+    def sweep(label: str, jobs: list, batch: int, scheduler: str | None = None) -> float:
+        with tempfile.TemporaryDirectory() as tmp, Store(Path(tmp) / "b.sqlite") as st, \
+                make_executor(scheduler, 2) as ex:
+            t0 = time.monotonic()
+            stats = run_sweep(st, "bench", jobs, ex, batch_size=batch, progress=False)
+            dt = time.monotonic() - t0
+        rate = len(jobs) / dt
+        log(f"[driver] {label:44} {dt:7.1f} s  {rate * 60:7.2f} jobs/min  ({stats.failed} failed)")
+        return rate
+
+    out["rm2_local_batch1"] = sweep(f"RM n = 2, {seeds} seeds, local pool, batch 1", specs, 1)
+    out["rm2_local_batch"] = sweep(f"RM n = 2, {seeds} seeds, local pool, batch {seeds // 2}", specs, seeds // 2)
+    out["dv_table1_local"] = sweep("DV Table 1 (one job), local pool", dv, 1)
+    try:
+        from distributed import LocalCluster
+    except ImportError:  # pragma: no cover
+        log("[driver] Dask not installed; skipping the cluster comparison")
+        return out
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster:
+        out["rm2_dask_batch"] = sweep(f"RM n = 2, {seeds} seeds, Dask (2 workers), batch {seeds // 2}",
+                                      specs, seeds // 2, cluster.scheduler_address)
+        out["dv_table1_dask"] = sweep("DV Table 1 (one job), Dask", dv, 1, cluster.scheduler_address)
+    log(f"[driver] ratio Dask / local pool (RM n = 2 throughput): {out['rm2_dask_batch'] / out['rm2_local_batch']:.2f}")
+    return out

@@ -41,3 +41,12 @@ def test_table3_regression(computed):
     for desc, exp in expected.items():
         row = computed["table3"][desc]
         assert {k: row[k] for k in exp} == exp, desc
+
+
+def test_tables_1_and_2_ideals_regression(computed):
+    # dimensions, degrees and generator degrees of X and X_[u] for every Table 1-2 row
+    expected = json.loads((EXPECTED / "dv-tables12.json").read_text())["rows"]
+    for key, exp in expected.items():
+        t, desc = key.split("/", 1)
+        row = computed[t][desc]
+        assert {k: row[k] for k in exp} == exp, key

@@ -21,6 +21,8 @@ def test_n2_betti_table_regression(computed, seed):
     assert row["num_gens"] == EXPECTED["num_gens"]
     assert row["betti"]["totals"] == EXPECTED["betti_totals"]
     assert row["betti"]["rows"] == EXPECTED["betti_rows"]
+    assert row["betti"]["multigraded"] == EXPECTED["betti_multigraded"]  # the full Z^4-graded table
+    assert row["multidegree"] == EXPECTED["multidegree"]
     assert row["last_syzygy_degrees"] == EXPECTED["last_syzygy_degrees"]
     assert row["codim"] == EXPECTED["codim"] and row["cohen_macaulay"] is False
     assert row["corollary2"] and row["sparse_equals_eliminate"] and row["remark5_gb_is_minimal"]
@@ -43,3 +45,13 @@ def test_n3_over_QQ_and_ZZp_agree(m2_available):
     assert qq["num_gens"] == zp["num_gens"] == 177
     assert qq["classes"]["counts"] == zp["classes"]["counts"]
     assert qq["by_total_degree"] == zp["by_total_degree"]
+
+
+def test_n3_betti_table_regression(m2_available):
+    # Table 1: the whole Betti table of S/J_A for n = 3 (about a minute), against our stored values
+    expected = json.loads((Path(__file__).parent / "expected" / "rm-n3-betti.json").read_text())
+    row = run_script("rm_tables.m2", {"field": 32003, "seeds": {"3": [1]}, "betti3": True},
+                     timeout=1200)["n3"]["1"]
+    assert row["num_gens"] == 177
+    assert row["betti"]["totals"] == expected["totals"]
+    assert row["betti"]["rows"] == expected["rows"]

@@ -90,6 +90,7 @@ for nk in sort keys seeds do (
             printedMultidegree := 2 * ((t#0^2 + t#0*t#1 + t#1^2) * (t#2 + t#3) + (t#0 + t#1) * (t#2^2 + t#2*t#3 + t#3^2));
             row#"multidegree_equals_printed" = (M == printedMultidegree);
             row#"multidegree_terms" = #terms M;
+            row#"multidegree" = toString M;
             row#"corollary2" = (J == multiviewSquare A + ideal octicGenerators A);
             row#"theorem7" = certificateData radicalCertificate A;
             -- (7): the 441 polynomials T(B_i, B_j, C_k, C_l), their span, and its image modulo
