@@ -25,7 +25,9 @@ export {
     -- multi-parameter: Prop 4.2
     "isIteratedConfiguration", "iteratedSteps",
     -- two-view models and their distortion configurations
-    "twoViewModel", "distortionConfiguration", "twoViewModelNames", "twoViewDescriptors"
+    "twoViewModel", "distortionConfiguration", "twoViewModelNames", "twoViewDescriptors",
+    -- Section 5: the f+E+lambda minimal problem, off-line
+    "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable", "RandomSeed"
     }
 
 load "./DistortionVarieties/configurations.m2"
@@ -34,6 +36,7 @@ load "./DistortionVarieties/distort.m2"
 load "./DistortionVarieties/ideals.m2"
 load "./DistortionVarieties/degrees.m2"
 load "./DistortionVarieties/models.m2"
+load "./DistortionVarieties/solver.m2"
 
 beginDocumentation()
 load "./DistortionVarieties/docs.m2"

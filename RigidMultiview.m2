@@ -22,7 +22,7 @@ export {
     "rigidMultiviewIdeal", "distanceConstraint", "Constraint", "GroebnerStrategy", "ImageCoordinates",
     -- generators and counts
     "octicGenerators", "sixteenOctics", "tensorOctics", "Rows", "conjecturedGeneratorCount",
-    "multidegreeClasses", "formatClasses", "radicalCertificate", "Generators", "MaxPower",
+    "multidegreeClasses", "formatClasses", "radicalCertificate", "Generators", "MaxPower", "triangulationCover",
     "groebnerFanDegrees", "Symmetries",
     -- Section 4
     "pointsRing", "multiPointIdeal", "coplanarDeterminants", "triangleConstraints", "unlabeledImage", "imageDimension"

@@ -50,6 +50,8 @@ Subnodes
   iteratedSteps
   twoViewModel
   distortionConfiguration
+  fELambdaGenerators
+  fELambdaTemplate
 ///
 
 doc ///
@@ -549,4 +551,77 @@ Description
 SeeAlso
   twoViewModel
   distortionIdeal
+///
+
+doc ///
+Key
+  fELambdaGenerators
+  fELambdaMatrix
+  [fELambdaGenerators, CoefficientRing]
+  [fELambdaMatrix, CoefficientRing]
+Headline
+  the matrix (25) and the ten generators of the f+E+lambda variety
+Usage
+  fELambdaMatrix()
+  fELambdaGenerators()
+Outputs
+  :List
+    the ten minimal generators of $G''_{[v]}$, of degrees 2,2,2,3,3,4,4,4,4,4, in the
+    coordinates $m = (x_{11}, x_{12}, x_{13}, y_{13}, \dots, x_{33}, y_{33})$ of Section 5
+Description
+  Text
+    The 3x3 minors of the matrix (25) and the 2x2 minors of its last two columns generate the
+    prime ideal of $G''_{[v]}$; these are its minimal generators (the printed list is lost in
+    the seed text).  They generate the same ideal as @TO distortionIdeal@ of
+    {\tt twoViewModel "G''"} with the configuration of {\tt "f+E+lambda"}:
+  Example
+    M = fELambdaMatrix()
+    G = fELambdaGenerators();
+    apply(G, f -> first degree f)
+    I = ideal G; (dim I, degree I)
+SeeAlso
+  fELambdaTemplate
+///
+
+doc ///
+Key
+  fELambdaTemplate
+  [fELambdaTemplate, RandomSeed]
+  RandomSeed
+  [fELambdaTemplate, CoefficientRing]
+  [fELambdaTemplate, ActionVariable]
+  ActionVariable
+Headline
+  the elimination template of the f+E+lambda minimal solver (off-line part of Section 5)
+Usage
+  fELambdaTemplate()
+Inputs
+  RandomSeed => ZZ
+    seed of the random data (seven correspondences over the field)
+  CoefficientRing => Ring
+    a finite prime field; ZZ/30011 by default (a "lucky prime" as in the paper)
+  ActionVariable => ZZ
+    the variable $g_a$ whose multiplication matrix the solver builds
+Outputs
+  :HashTable
+    with {\tt "basis"} (the standard monomials B, grevlex), {\tt "R"} (the monomials of
+    $g_a B$ outside B), {\tt "E"} (the other monomials the template uses), {\tt "rows"} (pairs
+    (generator index, multiplier)), {\tt "template"} (the matrix, columns E | R | B),
+    {\tt "shape"}, {\tt "rank_E"}, and the data it was computed from
+Description
+  Text
+    The ten generators, after (26), are multiplied by all monomials of degree at most
+    $5 - d_i$ (160 rows over the 126 monomials of degree at most 5); rows are then removed,
+    last ones first, as long as the template still reduces every monomial of R to B
+    (rank $[A_E | A_R]$ = rank $A_E$ + |R|).  For generic data (a random basis of the null
+    space) this ends at 103 x 126 for every action variable, the size the paper reports;
+    with an echelon basis of the null space the zeros it has make smaller templates that do not
+    fit generic data.  {\tt python3 -m driver template} exports the result as JSON for the
+    numpy solver.
+  Example
+    T = fELambdaTemplate();
+    #T#"basis", T#"shape", #T#"R"
+    T#"basis"
+SeeAlso
+  fELambdaGenerators
 ///

@@ -237,3 +237,19 @@ assert fails(() -> distortionConfiguration "F");
 assert fails(() -> scrollIdeal {{{0,0}}, {{0,0},{1,0}}});
 assert fails(() -> distort(x^2, 0, {1,2,3,4}));
 ///
+
+-- Section 5: the ten generators of G''_[v] from (25) generate the distortion ideal of G'' for
+-- f+E+lambda; the template for random data has |B| = 23 and reduces R to B; bad input
+TEST ///
+G = fELambdaGenerators();
+assert(apply(G, f -> first degree f) == {2,2,2,3,3,4,4,4,4,4});
+J = distortionIdeal(twoViewModel "G''", distortionConfiguration "f+E+lambda");
+assert(ideal((map(ring J, ring first G, gens ring J)) matrix{G}) == J);
+T = fELambdaTemplate(ActionVariable => 4);
+assert(#T#"basis" == 23 and T#"shape" == (103, 126));
+A = T#"template"; nE = #T#"E"; nR = #T#"R";
+assert(rank A_(toList(0 ..< nE + nR)) == rank A_(toList(0 ..< nE)) + nR);
+assert(all(T#"R", r -> not member(r, T#"basis")));
+assert(try (fELambdaTemplate(ActionVariable => 5); false) else true);
+assert(try (fELambdaTemplate(CoefficientRing => QQ); false) else true);
+///

@@ -45,6 +45,7 @@ Subnodes
   sixteenOctics
   tensorOctics
   radicalCertificate
+  triangulationCover
   groebnerFanDegrees
   conjecturedGeneratorCount
   multidegreeClasses
@@ -520,6 +521,40 @@ SeeAlso
   octicGenerators
   sixteenOctics
   rigidMultiviewIdeal
+///
+
+doc ///
+Key
+  triangulationCover
+  (triangulationCover, List)
+  [triangulationCover, Rows]
+Headline
+  whether chosen Cramer points triangulate every point of the multiview variety
+Usage
+  triangulationCover A
+Inputs
+  A:List
+    cameras
+  Rows => List
+    triples $(j,k,i)$: the Cramer point $\tilde\wedge_5 B_i^{jk}$; by default Corollary 9's
+    $B_1^{12}, B_2^{12}, B_1^{13}, B_2^{13}$
+Outputs
+  :Boolean
+    whether these Cramer points have no common zero on $V_A$
+Description
+  Text
+    The proof of Corollary 9 rests on this: every point of $V_A$ ($n \geq 3$) is triangulated by one
+    of the four.  The zero set of $I_A$ plus their coordinates is empty in $(\mathbb{P}^2)^n$ when
+    saturating by the irrelevant ideal of each factor gives the unit ideal.  For two cameras
+    no choice works: Lemma 8's pair of epipoles is not triangulable.
+  Example
+    A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
+    triangulationCover A
+    A2 = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+    triangulationCover(A2, Rows => toList apply(1..6, i -> (1,2,i)))
+SeeAlso
+  sixteenOctics
+  radicalCertificate
 ///
 
 doc ///

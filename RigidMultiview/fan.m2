@@ -60,7 +60,7 @@ groebnerFanDegrees Ideal := HashTable => o -> I -> (
     lead := gfanRun(fn, "_leadingterms -m", bases);
     -- the list of lists of monomials after the ring line
     body := concatenate drop(lines lead, 1);
-    lists := select(separate("}", body), t -> match("x", t));
+    lists := select(separate("\\}", body), t -> match("x", t));
     exps := t -> (
         e := new MutableList from (m : 0);
         for mm in select("x[0-9]+(\\^[0-9]+)?", t) do (

@@ -66,6 +66,25 @@ sixteenOctics List := List => o -> A -> (
         substituteConstraint(Q, cramerPoint(triangulationMatrix(A, 1, a, U), i),
             cramerPoint(triangulationMatrix(A, 1, b, V), k)))
 
+-- The cover in the proofs of Theorem 7 and Corollary 9: the Cramer points cramer B_i^{jk} for
+-- the choices (j, k, i) have no common zero on V_A, i.e. I_A + (their coordinates) defines the
+-- empty set in (P^2)^n: saturating by each factor's irrelevant ideal gives (1).  Corollary 9's
+-- choices are B_1^12, B_2^12, B_1^13, B_2^13.
+triangulationCover = method(Options => {Rows => {(1,2,1), (1,2,2), (1,3,1), (1,3,2)}})
+triangulationCover List := Boolean => o -> A -> (
+    fn := "triangulationCover";
+    A = checkGeneralPosition(fn, A);
+    n := #A;
+    if not all(o.Rows, c -> instance(c, Sequence) and #c == 3 and all(c, x -> instance(x, ZZ))
+            and c#0 != c#1 and min(c#0, c#1) >= 1 and max(c#0, c#1) <= n and c#2 >= 1 and c#2 <= 6) then
+        error(fn | ": expected Rows a list of triples (j, k, i), cameras 1 <= j != k <= " | toString n | ", row 1 <= i <= 6");
+    I := multiviewIdeal A;
+    S := ring I;
+    U := pointMatrices S;
+    C := I + ideal flatten apply(o.Rows, c -> flatten entries cramerPoint(triangulationMatrix(A, c#0, c#1, U), c#2));
+    blocks := apply(n, i -> ideal apply(3, j -> S_(3 * i + j)));
+    fold((a, b) -> saturate(a, b), C, blocks) == 1)
+
 -- I_A(u) + I_A(v) inside the rigid ring
 multiviewSquare = A -> (
     n := #A; kk := ring first A;

@@ -219,3 +219,14 @@ O = octicGenerators(A, Rows => {1,2,3,4,5,6});
 assert(O == flatten apply(6, i -> apply(6, k -> P#(21 * position(ij, p -> p == (i,i)) + position(ij, p -> p == (k,k))))));
 assert(try (tensorOctics randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003); false) else true);
 ///
+
+-- the cover of Corollary 9's proof: B_1^12, B_2^12, B_1^13, B_2^13 never vanish together on V_A
+-- (n = 3); two of them do (Lemma 8's epipoles); n = 2: no choice covers the epipole pair
+TEST ///
+A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
+assert triangulationCover A;
+assert not triangulationCover(A, Rows => {(1,2,1), (1,2,2)});
+A2 = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+assert not triangulationCover(A2, Rows => toList apply(1..6, i -> (1,2,i)));
+assert(try (triangulationCover(A, Rows => {(1,1,1)}); false) else true);
+///

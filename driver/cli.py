@@ -110,6 +110,20 @@ def _job(args: argparse.Namespace) -> int:
     return 0 if o["status"] == "done" else 3
 
 
+def _template(args: argparse.Namespace) -> int:
+    from .m2run import run_script
+    from .minimal import TEMPLATE
+    spec = {"seed": args.seed, "prime": args.prime, "action": args.action}
+    if args.action not in (1, 2, 3, 4):
+        raise DriverError(f"--action must be 1, 2, 3 or 4, got {args.action}")
+    out = run_script("solver_template.m2", spec, timeout=args.timeout)
+    target = Path(args.out) if args.out else TEMPLATE
+    target.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {target}: template {out['shape'][0]} x {out['shape'][1]}, |B| = {len(out['basis'])}, "
+          f"action variable g{out['action']}")
+    return 0
+
+
 def _bench(args: argparse.Namespace) -> int:
     from .bench import bench
     bench(args.paper, repeats=args.repeats, timeout=args.timeout)
@@ -158,6 +172,16 @@ def build_parser() -> argparse.ArgumentParser:
     j.add_argument("--timeout", type=float, default=3600.0)
     j.add_argument("--memory-mb", type=int, default=None)
     j.set_defaults(func=_job)
+
+    t = sub.add_parser("template", help="regenerate the f+E+λ elimination template (M2, off-line)",
+                       description="Compute the f+E+λ elimination template with DistortionVarieties "
+                                   "(fELambdaTemplate) and write it with its provenance as JSON.")
+    t.add_argument("--seed", type=int, default=1, help="seed of the random data (default 1)")
+    t.add_argument("--prime", type=int, default=30011, help="the prime p of ZZ/p (default 30011)")
+    t.add_argument("--action", type=int, default=4, help="action variable g1..g4 (default 4)")
+    t.add_argument("--out", default=None, help="output file (default: driver/data/f_e_lambda_template.json)")
+    t.add_argument("--timeout", type=float, default=600.0)
+    t.set_defaults(func=_template)
 
     b = sub.add_parser("bench", help="time the packages' strategies against plain elimination",
                        description="Time each table row by the package's strategy and by plain "

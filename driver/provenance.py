@@ -27,12 +27,27 @@ def git_commit() -> str:
     return head + ("+uncommitted changes" if dirty else "")
 
 
+CODE_FILES = ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiview.m2", "RigidMultiview/*.m2",
+              "driver/m2/*.m2"]
+
+
+def code_version() -> str:
+    """A hash of the M2 packages and job scripts: the code that computes the results."""
+    import hashlib
+    h = hashlib.sha256()
+    for pattern in CODE_FILES:
+        for path in sorted(REPO_ROOT.glob(pattern)):
+            h.update(path.relative_to(REPO_ROOT).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
 def provenance(profile: str, seeds: list[int], command: str) -> dict[str, Any]:
     return {
         "command": command,
         "profile": profile,
         "seeds": seeds,
         "git_commit": git_commit(),
+        "code_version": code_version(),
         "m2_version": m2_version(),
         "gfan_version": gfan_version(),
         "python": sys.version.split()[0],

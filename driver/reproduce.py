@@ -13,9 +13,9 @@ from .errors import DriverError
 from .executors import make_executor
 from .m2run import m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
-from .provenance import provenance
+from .provenance import code_version, provenance
 from .report import BAD, MISSING, OK, compare, write_table_report
-from .store import Store, canonical
+from .store import Store, canonical, spec_hash
 from .sweep import SweepStats, run_sweep
 
 
@@ -44,11 +44,12 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
 #: per paper and profile: the M2 spec
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
-              "theorem7": True, "remark5_ugb": [1],
+              "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
               "section4": ["example14", "corollary13_world", "corollary13"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
-             "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)), "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
+             "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)),
+             "example14_seeds": list(range(1, 51)), "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
 }
 
 
@@ -88,8 +89,13 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
             if opts:
                 spec["options"] = opts
             specs.append(spec)
+    # Section 4: the parts for seed 1, and Example 14 again for "example14_seeds" (the paper: 50)
     if cfg.get("section4"):
         specs.append({"kind": "rm_section4", "seed": 1, "field": field, "parts": list(cfg["section4"])})
+    e14 = [p for p in cfg.get("section4", []) if p.startswith("example14")]
+    for seed in cfg.get("example14_seeds", []):
+        if seed != 1 and e14:
+            specs.append({"kind": "rm_section4", "seed": seed, "field": field, "parts": e14})
     return specs
 
 
@@ -107,15 +113,16 @@ def paper_jobs(paper: str, profile: str) -> list[dict[str, Any]]:
 
 def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dict[str, Any], list[int]]:
     """The computed results of a sweep, from the store, in the layout the paper tables refer to.
-    Jobs without a result are left out (their cells read "not computed")."""
+    Jobs without a result of the current code are left out (their cells read "not computed")."""
+    code = code_version()  # only results of the code in this checkout count
     if paper == "dv":
         rec = store.get(specs[0])
-        return (rec.result if rec and rec.status == "done" else {}), list(specs[0]["seeds"])
+        return (rec.result if rec and rec.status == "done" and rec.code == code else {}), list(specs[0]["seeds"])
     computed: dict[str, Any] = {}
     seeds: set[int] = set()
     for spec in specs:
         rec = store.get(spec)
-        if rec is None or rec.status != "done":
+        if rec is None or rec.status != "done" or rec.code != code:
             continue
         computed.setdefault("m2_version", rec.m2_version)
         computed["field"] = f"ZZ/{spec['field']}" if spec["field"] else "QQ"
@@ -123,13 +130,14 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
             computed.setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
             seeds.add(spec["seed"])
         else:
-            computed["section4"] = rec.result
+            computed.setdefault("section4", {})[str(spec["seed"])] = rec.result
     return computed, sorted(seeds)
 
 
 def recompute_command(paper: str, specs: list[dict[str, Any]]):
     """For a place like "n2/17/...", the command that recomputes that run alone."""
     by_place = {f"n{s['n']}/{s['seed']}": s for s in specs if s["kind"] == "rm"}
+    by_place.update({f"section4/{s['seed']}": s for s in specs if s["kind"] == "rm_section4"})
 
     def command_for(where: str) -> str | None:
         spec = by_place.get("/".join(where.split("/")[:2]))

@@ -4,6 +4,10 @@ A job is identified by the hash of its spec (canonical JSON).  A row is written
 once, in one transaction, when the job ends (done / failed / timeout), so a
 driver killed at any moment leaves only whole rows: re-running the sweep skips
 the finished jobs and runs the rest.  Failed jobs can be reset and retried.
+
+Each row also records the code version (a hash of the M2 packages and job scripts,
+see :func:`driver.provenance.code_version`): a result computed by other code does
+not count as done, and is replaced when the job runs again.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from typing import Any, Iterable, Iterator
 from .errors import DriverError
 
 #: bump when the table layout changes; an older or newer store is refused
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 STATUSES = ("done", "failed", "timeout")
 
@@ -37,6 +41,7 @@ CREATE TABLE IF NOT EXISTS jobs (
     error     TEXT,
     seconds   REAL,
     m2_version TEXT,
+    code      TEXT,
     attempts  INTEGER NOT NULL DEFAULT 1,
     finished  REAL NOT NULL
 );
@@ -66,6 +71,7 @@ class JobRecord:
     error: str | None
     seconds: float | None
     m2_version: str | None
+    code: str | None
     attempts: int
 
 
@@ -109,22 +115,23 @@ class Store:
     # -- writing -----------------------------------------------------------------------------
     def record(self, sweep: str, spec: dict[str, Any], status: str, *, result: Any = None,
                reason: str | None = None, error: str | None = None, seconds: float | None = None,
-               m2_version: str | None = None) -> str:
-        """Write the outcome of one job (replacing an earlier failed attempt, never a done one)."""
+               m2_version: str | None = None, code: str | None = None) -> str:
+        """Write the outcome of one job (replacing an earlier failed attempt, or a done one of
+        other code; never a done one of the same code)."""
         if status not in STATUSES:
             raise DriverError(f"unknown job status {status!r}; expected one of {STATUSES}")
         h = spec_hash(spec)
         with self._db:  # one transaction: the row is there completely or not at all
-            old = self._db.execute("SELECT status, attempts FROM jobs WHERE hash=?", (h,)).fetchone()
-            if old is not None and old[0] == "done":
+            old = self._db.execute("SELECT status, attempts, code FROM jobs WHERE hash=?", (h,)).fetchone()
+            if old is not None and old[0] == "done" and old[2] == code:
                 return h
-            attempts = (old[1] + 1) if old else 1
+            attempts = (old[1] + 1) if old and old[0] != "done" else 1
             self._db.execute(
                 "INSERT OR REPLACE INTO jobs (hash, sweep, kind, seed, spec, status, reason, result, error,"
-                " seconds, m2_version, attempts, finished) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                " seconds, m2_version, code, attempts, finished) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
                 (h, sweep, spec.get("kind", ""), spec.get("seed"), canonical(spec), status, reason,
                  None if result is None else json.dumps(result, sort_keys=True), error, seconds,
-                 m2_version, attempts, time.time()))
+                 m2_version, code, attempts, time.time()))
         return h
 
     def reset_failed(self, sweep: str | None = None) -> int:
@@ -137,13 +144,14 @@ class Store:
         return cur.rowcount
 
     # -- reading -----------------------------------------------------------------------------
-    def done_hashes(self, hashes: Iterable[str]) -> set[str]:
+    def done_hashes(self, hashes: Iterable[str], code: str | None = None) -> set[str]:
+        """The jobs among ``hashes`` that are done (by code version ``code``, if given)."""
         hs = list(hashes)
         found: set[str] = set()
         for i in range(0, len(hs), 500):
             chunk = hs[i:i + 500]
-            q = f"SELECT hash FROM jobs WHERE status='done' AND hash IN ({','.join('?' * len(chunk))})"
-            found.update(r[0] for r in self._db.execute(q, chunk))
+            q = f"SELECT hash, code FROM jobs WHERE status='done' AND hash IN ({','.join('?' * len(chunk))})"
+            found.update(r[0] for r in self._db.execute(q, chunk) if code is None or r[1] == code)
         return found
 
     def get(self, spec: dict[str, Any]) -> JobRecord | None:
@@ -171,6 +179,6 @@ class Store:
 
     @staticmethod
     def _record(row: tuple) -> JobRecord:
-        (h, sweep, kind, seed, spec, status, reason, result, error, seconds, m2v, attempts, _fin) = row
+        (h, sweep, kind, seed, spec, status, reason, result, error, seconds, m2v, code, attempts, _fin) = row
         return JobRecord(h, sweep, kind, seed, json.loads(spec), status, reason,
-                         None if result is None else json.loads(result), error, seconds, m2v, attempts)
+                         None if result is None else json.loads(result), error, seconds, m2v, code, attempts)

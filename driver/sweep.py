@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .jobs import make_batches, outcome, run_batch, validate
+from .provenance import code_version
 from .store import Store, spec_hash
 
 
@@ -34,7 +35,8 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
     for s in specs:
         validate(s)
     unique = {spec_hash(s): s for s in specs}
-    done = store.done_hashes(unique)
+    code = code_version()  # results of other code do not count as done
+    done = store.done_hashes(unique, code)
     pending = [s for h, s in unique.items() if h not in done]
     stats = SweepStats(total=len(unique), skipped=len(done))
     batches = make_batches(pending, batch_size)
@@ -50,7 +52,7 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
                             for s in batch]
             for o in outcomes:
                 store.record(sweep, o["spec"], o["status"], result=o["result"], reason=o["reason"],
-                             error=o["error"], seconds=o["seconds"], m2_version=o["m2_version"])
+                             error=o["error"], seconds=o["seconds"], m2_version=o["m2_version"], code=code)
                 if o["status"] == "done":
                     stats.done += 1
                 else:

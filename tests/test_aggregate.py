@@ -2,6 +2,7 @@
 reported with its seed and a command that recomputes it (synthetic store, no M2)."""
 
 from driver import reproduce as rp
+from driver.provenance import code_version
 from driver.store import Store
 
 
@@ -11,7 +12,7 @@ def test_deviating_seed_is_reported_with_its_command(tmp_path, monkeypatch):
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         for s in specs:
-            st.record("rm-quick", s, "done", m2_version="1.21",
+            st.record("rm-quick", s, "done", m2_version="1.21", code=code_version(),
                       result={"num_gens": 12 if s["seed"] == 2 else 11, "codim": 3, "conjecture6": 11})
     summary = rp.report("rm", "quick", tmp_path / "out", "test", store_path=store, log=lambda *a: None)
     page = (tmp_path / "out" / "rm-results.md").read_text()
@@ -34,3 +35,17 @@ def test_failed_jobs_are_listed_and_read_not_computed(tmp_path, monkeypatch):
     assert "| Prop1 | n = 2: minimal generators of J_A | 11 | not computed | — |" in page
     readme = (tmp_path / "out" / "README.md").read_text()
     assert "timeout (timeout)" in readme
+
+
+def test_results_of_other_code_do_not_count(tmp_path, monkeypatch):
+    specs = [{"kind": "rm", "n": 2, "seed": 1, "field": 32003}]
+    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile: specs)
+    store = tmp_path / "s.sqlite"
+    with Store(store) as st:
+        st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code="older")
+        assert st.done_hashes([rp.spec_hash(specs[0])], code_version()) == set()
+        # the rerun replaces it
+        st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code=code_version())
+        assert st.get(specs[0]).code == code_version()
+    rp.report("rm", "quick", tmp_path / "out", "test", store_path=store, log=lambda *a: None)
+    assert "| 11 | 11 | ✓ |" in (tmp_path / "out" / "rm-results.md").read_text()

@@ -9,8 +9,9 @@
 -- randomCameras(n, Seed => seed), J_A, its minimal generators by multidegree and by symmetry
 -- class; for n = 2 also the Betti table, multidegree, Corollary 2, Theorem 7 and Remark 5; for
 -- the seeds in "remark5_ugb" Remark 5's universal Groebner basis through gfan; for
--- n = 3 the Betti table when "betti3" is set, Theorem 7 when "theorem7" is set, Corollary 9 when
--- "corollary9" is set (powers up to "max_power", default 3).  Nothing is copied from the paper.
+-- n = 3 the Betti table when "betti3" is set, Theorem 7 when "theorem7" is set, Corollary 9's
+-- containment and cover when "corollary9" is set (its power certificate up to
+-- "corollary9_max_power").  Nothing is copied from the paper.
 
 needsPackage "JSON";
 repoRoot = realpath(currentFileDirectory | "../..") | "/";
@@ -119,10 +120,17 @@ for nk in sort keys seeds do (
             t2 := cpuTime();
             row#"theorem7" = certificateData radicalCertificate A;
             row#"ms_theorem7" = ms(cpuTime() - t2));
+        -- Corollary 9: the 16 octics lie in J_A, and the cover of its proof (every point of V_A is
+        -- triangulated by B_1^12, B_2^12, B_1^13 or B_2^13).  The power certificate is only tried
+        -- when "corollary9_max_power" asks for it: with squares 120 of 169 generators remain, and
+        -- cubes ran for more than 35 minutes (n = 3, seed 1)
         if n == 3 and spec#?"corollary9" and spec#"corollary9" then (
             t3 := cpuTime();
-            row#"corollary9" = certificateData radicalCertificate(A, Generators => "Sixteen",
-                MaxPower => (if spec#?"max_power" then spec#"max_power" else 3));
+            c9 := certificateData radicalCertificate(A, Generators => "Sixteen",
+                MaxPower => (if spec#?"corollary9_max_power" then spec#"corollary9_max_power" else 1));
+            -- without a power that works nothing is decided: "certified" is then left out
+            if not c9#"certified" then c9 = new HashTable from select(pairs c9, kv -> kv#0 != "certified");
+            row#"corollary9" = merge(c9, new HashTable from {"cover" => triangulationCover A}, (a, b) -> b);
             row#"ms_corollary9" = ms(cpuTime() - t3));
         if n == 3 and spec#?"betti3" and spec#"betti3" then (
             -- Table 1 is the Betti table in the total degree; minimalBetti (Schreyer's fast

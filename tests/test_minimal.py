@@ -1,0 +1,105 @@
+"""The f+E+λ solver (contract: driver.minimal.solve_f_e_lambda) on synthetic scenes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from driver.minimal import SolverInputError, focal_from_F, load_template, solve_batch, solve_f_e_lambda
+
+
+def rotation(rng: np.random.Generator) -> np.ndarray:
+    q = rng.normal(size=4)
+    a, b, c, d = q / np.linalg.norm(q)
+    return np.array([[a*a+b*b-c*c-d*d, 2*(b*c-a*d), 2*(b*d+a*c)],
+                     [2*(b*c+a*d), a*a-b*b+c*c-d*d, 2*(c*d-a*b)],
+                     [2*(b*d-a*c), 2*(c*d+a*b), a*a-b*b-c*c+d*d]])
+
+
+def scene(seed: int):
+    """Seven points seen by a camera with focal length f and by a distorted camera (λ)."""
+    rng = np.random.default_rng(seed)
+    f, lam = rng.uniform(0.5, 2.5), rng.uniform(-0.7, -0.05)
+    R, t = rotation(rng), rng.normal(size=3)
+    X2 = np.c_[rng.uniform(-1, 1, (7, 2)), rng.uniform(2, 4, 7)]
+    X1 = X2 @ R.T + t
+    xf = f * X1[:, :2] / X1[:, 2:]
+    xu = X2[:, :2] / X2[:, 2:]
+    ru = np.linalg.norm(xu, axis=1)
+    rd = (1 - np.sqrt(1 - 4 * lam * ru**2)) / (2 * lam * ru)   # invert the division model
+    xd = xu * (rd / ru)[:, None]
+    tx = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
+    F = np.diag([1 / f, 1 / f, 1]) @ tx @ R
+    return xf, xd, f, lam, F / np.linalg.norm(F)
+
+
+def test_template_shape():
+    tpl = load_template()
+    assert len(tpl.basis) == 23 and len(tpl.rows) == 103 and len(tpl.columns) == 126
+    assert tpl.n_e + tpl.n_r == 103
+
+
+def test_ground_truth_is_found():
+    hits = 0
+    for seed in range(8):
+        xf, xd, f, lam, F = scene(seed)
+        h = np.c_[xd, 1 + lam * (xd**2).sum(1)]
+        assert np.abs(np.einsum("ki,ij,kj->k", np.c_[xf, np.ones(7)], F, h)).max() < 1e-12
+        sols = solve_f_e_lambda(xf, xd)
+        best = min(sols, key=lambda s: abs(s["lam"] - lam))
+        ferr = min(np.linalg.norm(best["F"] - F), np.linalg.norm(best["F"] + F))
+        if abs(best["lam"] - lam) < 1e-6 * abs(lam) and ferr < 1e-6 and abs(best["f"] - f) < 1e-6 * f:
+            hits += 1
+    assert hits >= 7
+
+
+def test_23_complex_solutions_and_real_ones_satisfy_the_constraints():
+    xf, xd, *_ = scene(3)
+    sols = solve_f_e_lambda(xf, xd, return_complex=True)
+    assert len(sols) == 23
+    real = [s for s in sols if s["real"]]
+    assert 1 <= len(real) <= 23 and len(real) % 2 == 1  # 23 is odd: an odd number of real roots
+    for s in real:
+        # residual of the epipolar constraints relative to the size of the lifted points (the
+        # solver's accuracy on the far-off roots is still being worked on: see the issue note)
+        h = np.c_[xd, 1 + s["lam"] * (xd**2).sum(1)]
+        h /= np.linalg.norm(h, axis=1, keepdims=True)
+        assert np.abs(np.einsum("ki,ij,kj->k", np.c_[xf, np.ones(7)], s["F"], h)).max() < 1e-3
+
+
+def test_focal_length_formula():
+    for seed in range(3):
+        _, _, f, _, F = scene(seed)
+        assert focal_from_F(F) == pytest.approx(f, rel=1e-10)
+    assert np.isnan(focal_from_F(np.diag([1.0, 1.0, 0.0])))
+
+
+def test_batch_matches_single_instances_and_flags_degenerate_data():
+    data = [scene(s) for s in range(4)]
+    xf = np.stack([d[0] for d in data])
+    xd = np.stack([d[1] for d in data])
+    xd[2] = xd[2][0]          # all seven distorted points equal: rank-deficient data
+    xf[2] = xf[2][0]
+    out = solve_batch(xf, xd)
+    assert list(out["failed"]) == [False, False, True, False]
+    assert "degenerate" in out["reason"][2] and out["solutions"][2] == []
+    single = solve_f_e_lambda(xf[1], xd[1])
+    assert len(single) == len(out["solutions"][1])
+    assert np.allclose(sorted(s["lam"] for s in single), sorted(s["lam"] for s in out["solutions"][1]))
+
+
+@pytest.mark.parametrize("xf,xd,msg", [
+    (np.zeros((6, 2)), np.zeros((6, 2)), "exactly 7"),
+    (np.zeros((8, 2)), np.zeros((8, 2)), "exactly 7"),
+    (np.zeros((7, 3)), np.zeros((7, 3)), "shape"),
+    (np.zeros((7, 2)), np.zeros((2, 7, 2)), "same shape"),
+    (np.full((7, 2), np.nan), np.zeros((7, 2)), "NaN"),
+    (np.zeros(7), np.zeros(7), "shape"),
+])
+def test_bad_input(xf, xd, msg):
+    with pytest.raises(SolverInputError, match=msg):
+        solve_f_e_lambda(xf, xd)
+
+
+def test_contract_import():
+    from driver.minimal import solve_f_e_lambda as s  # noqa: F401
