@@ -48,6 +48,7 @@ bench: deps
 	$(PYTHON) -m driver bench --paper dv
 	$(PYTHON) -m driver bench --paper rm
 	$(PYTHON) -m driver bench --paper driver
+	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver bench --paper solver
 
 clean:
 	rm -rf build results .pytest_cache

@@ -19,8 +19,10 @@ def _ms(us: int) -> str:
 def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> dict:
     if paper == "driver":
         return bench_driver(log)
+    if paper == "solver":
+        return bench_solver(log)
     if paper not in SCRIPTS:
-        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)} or driver")
+        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}, driver or solver")
     if repeats < 1:
         raise DriverError("--repeats must be at least 1")
     if paper == "rm":
@@ -106,3 +108,45 @@ def bench_driver(log=print, seeds: int = 4) -> dict:
         out["dv_table1_dask"] = sweep("DV Table 1 (one job), Dask", dv, 1, cluster.scheduler_address)
     log(f"[driver] ratio Dask / local pool (RM n = 2 throughput): {out['rm2_dask_batch'] / out['rm2_local_batch']:.2f}")
     return out
+
+
+def bench_solver(log=print, batch: int = 2000, seed: int = 1) -> dict:
+    """The f+E+λ solver: µs per instance (batched) against numpy's batched solve of a 103x103
+    system with 23 right-hand sides plus eig of a 23x23 matrix, measured in the same run, and the
+    accuracy on synthetic scenes (median log10 relative error of λ, best real root).
+    Run with one BLAS thread (OPENBLAS_NUM_THREADS=1) for per-core figures."""
+    import time
+
+    import numpy as np
+
+    from .minimal import solve_batch, solve_complex
+    from .scenes import synthetic_scenes
+
+    xf, xd, truth = synthetic_scenes(batch, seed)
+    solve_complex(xf[:4], xd[:4])
+    t0 = time.perf_counter()
+    out = solve_complex(xf, xd)
+    t_core = (time.perf_counter() - t0) / batch
+    t0 = time.perf_counter()
+    full = solve_batch(xf, xd)
+    t_full = (time.perf_counter() - t0) / batch
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(batch, 103, 103)); B = rng.normal(size=(batch, 103, 23)); M = rng.normal(size=(batch, 23, 23))
+    t0 = time.perf_counter()
+    np.linalg.solve(A, B)
+    np.linalg.eig(M)
+    t_base = (time.perf_counter() - t0) / batch
+    lam = truth["lam"]
+    errs = []
+    for sols, l in zip(full["solutions"], lam):
+        errs.append(min((abs(s["lam"] - l) / abs(l) for s in sols), default=np.inf))
+    errs = np.array(errs)
+    res = {"us_solver_core": t_core * 1e6, "us_solver_full": t_full * 1e6, "us_baseline": t_base * 1e6,
+           "median_log10_err_lam": float(np.median(np.log10(errs))), "failed": int(full["failed"].sum()),
+           "no_close_root": float(np.mean(errs > 1e-6))}
+    log(f"[solver] {batch} instances: {res['us_solver_core']:.0f} µs per instance (complex solutions), "
+        f"{res['us_solver_full']:.0f} µs with real-root extraction; baseline solve 103x103 + eig 23x23 "
+        f"{res['us_baseline']:.0f} µs; ratio {res['us_solver_core'] / res['us_baseline']:.2f}")
+    log(f"[solver] median log10 relative error of λ {res['median_log10_err_lam']:.2f}; "
+        f"instances without a root within 1e-6: {100 * res['no_close_root']:.2f}%; flagged {res['failed']}")
+    return res

@@ -15,7 +15,8 @@ The solver follows the off-line elimination template exported by the M2 package
 3. the template filled from their coefficients; its square block over the columns E | R
    solved against the B columns (batched LU) gives the normal forms of R in B;
 4. the action matrix of the template's variable on the 23 standard monomials B;
-5. its eigenvectors are B evaluated at the 23 solutions; g1..g4 read off them;
+5. its eigenvectors are B evaluated at the 23 solutions; g1..g4 read off them and refined
+   by two Gauss-Newton steps on the ten equations;
 6. m, F, λ and f (Lemma 5.1, formula (27)) for every solution.
 """
 
@@ -98,39 +99,74 @@ def data_matrix(xf: np.ndarray, xd: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=8)
-def _interpolation(degree: int) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ...]]]:
-    """Fixed sample points P (k x 5) for homogeneous polynomials of ``degree`` in 5 variables and
-    the inverse of their Vandermonde matrix: coefficients = Vinv @ values at P."""
-    mons = _monomials(5, degree)
-    rng = np.random.default_rng(12345 + degree)  # fixed: part of the solver, not of the data
-    P = rng.normal(size=(len(mons), 5))
-    V = np.prod(P[:, None, :] ** np.array(mons)[None, :, :], axis=-1)
-    return P, np.linalg.inv(V), mons
-
-
-def _evaluate(gen: list[tuple[float, tuple[int, ...]]], m: np.ndarray) -> np.ndarray:
-    """A polynomial in the 12 coordinates of m (..., 12), vectorized."""
-    out = np.zeros(m.shape[:-1])
-    for c, e in gen:
-        term = np.full(m.shape[:-1], c)
-        for j, k in enumerate(e):
-            if k:
-                term = term * m[..., j] ** k
-        out = out + term
-    return out
+def _times_linear(k: int) -> np.ndarray:
+    """The 0/1 tensor T[i, j, t]: monomial i of degree k times variable j is monomial t of degree
+    k + 1 (monomials in 5 variables, in the order of :func:`_monomials`)."""
+    lo, hi = _monomials(5, k), _monomials(5, k + 1)
+    index = {m: t for t, m in enumerate(hi)}
+    T = np.zeros((len(lo), 5, len(hi)))
+    for i, m in enumerate(lo):
+        for j in range(5):
+            T[i, j, index[tuple(a + (1 if q == j else 0) for q, a in enumerate(m))]] = 1.0
+    return T
 
 
 def _generator_coefficients(tpl: Template, N: np.ndarray) -> np.ndarray:
-    """Coefficients of the ten generators in (g1..g4, 1) for m = N g~, flat over all generators,
-    by interpolation: each generator is evaluated at fixed points g~ and the Vandermonde system
-    is solved by a precomputed inverse (all instances at once)."""
+    """Coefficients of the ten generators in (g1..g4, 1) for m = N g~, flat over all generators.
+    Each term c * m_j1 ... m_jd is a product of d linear forms (rows of N), expanded exactly by
+    repeated multiplication with a linear form (no interpolation, so no conditioning loss)."""
     out = []
-    for g, d, mons in zip(tpl.generators, tpl.degrees, tpl.gen_monomials):
-        P, Vinv, imons = _interpolation(d)
-        assert imons == mons
-        m = np.einsum("bjk,pk->bpj", N, P)          # (B, points, 12)
-        out.append(np.einsum("mp,bp->bm", Vinv, _evaluate(g, m)))
+    for g, d in zip(tpl.generators, tpl.degrees):
+        coef = 0.0
+        for c, e in g:
+            factors = [j for j, k in enumerate(e) for _ in range(k)]
+            poly = np.ones((N.shape[0], 1))
+            for k, j in enumerate(factors):
+                poly = np.einsum("bi,bj,ijt->bt", poly, N[:, j, :], _times_linear(k))
+            coef = coef + c * poly
+        out.append(coef)
     return np.concatenate(out, axis=-1)
+
+
+def _values_and_gradients(tpl: Template, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The ten generators and their gradients in m, at points m (..., 12)."""
+    vals, grads = [], []
+    for g in tpl.generators:
+        v = np.zeros(m.shape[:-1], dtype=m.dtype)
+        gr = np.zeros(m.shape, dtype=m.dtype)
+        for c, e in g:
+            idx = [j for j, k in enumerate(e) if k]
+            term = np.full(m.shape[:-1], c, dtype=m.dtype)
+            for j in idx:
+                term = term * m[..., j] ** e[j]
+            v = v + term
+            for j in idx:  # d/dm_j of c * prod m^e
+                part = np.full(m.shape[:-1], c * e[j], dtype=m.dtype)
+                for q in idx:
+                    part = part * m[..., q] ** (e[q] - (1 if q == j else 0))
+                gr[..., j] += part
+        vals.append(v)
+        grads.append(gr)
+    return np.stack(vals, axis=-1), np.stack(grads, axis=-2)      # (..., 10), (..., 10, 12)
+
+
+def _refine(tpl: Template, N: np.ndarray, gamma: np.ndarray, steps: int = 2) -> np.ndarray:
+    """Gauss-Newton steps on the ten equations in g1..g4 at every solution (batched): the
+    eigenvectors give about eight digits, each step roughly squares the error.  The Jacobian is
+    grad_m f . N[:, :4] (chain rule through m = N g~); a tiny Levenberg term keeps the 4x4
+    systems solvable at degenerate roots."""
+    Nc = N[:, None, :, :4].astype(complex)                        # (B, 1, 12, 4)
+    for _ in range(steps):
+        gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
+        m = np.einsum("bjk,bsk->bsj", N.astype(complex), gt)      # (B, s, 12)
+        f, gm = _values_and_gradients(tpl, m)
+        J = gm @ Nc                                               # (B, s, 10, 4)
+        JH = np.conj(np.swapaxes(J, -1, -2))
+        H = JH @ J
+        H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(4)
+        delta = np.linalg.solve(H, -(JH @ f[..., None]))[..., 0]
+        gamma = gamma + np.where(np.isfinite(delta), delta, 0)
+    return gamma
 
 
 def _check_input(xf: Any, xd: Any) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -192,6 +228,7 @@ def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None) -
     V = np.swapaxes(V, 1, 2)                                    # (B, 23, 23): solutions x basis
     one = V[:, :, tpl.gamma_index[0]]
     gamma = V[:, :, tpl.gamma_index[1:]] / one[..., None]       # (B, 23, 4)
+    gamma = _refine(tpl, N, gamma)
     gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
     m = np.einsum("bjk,bsk->bsj", N.astype(complex), gt)       # (B, 23, 12)
     return {"m": m, "gamma": gamma, "singular_values": s}

@@ -48,7 +48,7 @@ def test_ground_truth_is_found():
         sols = solve_f_e_lambda(xf, xd)
         best = min(sols, key=lambda s: abs(s["lam"] - lam))
         ferr = min(np.linalg.norm(best["F"] - F), np.linalg.norm(best["F"] + F))
-        if abs(best["lam"] - lam) < 1e-6 * abs(lam) and ferr < 1e-6 and abs(best["f"] - f) < 1e-6 * f:
+        if abs(best["lam"] - lam) < 1e-9 * abs(lam) and ferr < 1e-9 and abs(best["f"] - f) < 1e-9 * f:
             hits += 1
     assert hits >= 7
 
@@ -60,11 +60,10 @@ def test_23_complex_solutions_and_real_ones_satisfy_the_constraints():
     real = [s for s in sols if s["real"]]
     assert 1 <= len(real) <= 23 and len(real) % 2 == 1  # 23 is odd: an odd number of real roots
     for s in real:
-        # residual of the epipolar constraints relative to the size of the lifted points (the
-        # solver's accuracy on the far-off roots is still being worked on: see the issue note)
+        # residual of the epipolar constraints, relative to the size of the lifted points
         h = np.c_[xd, 1 + s["lam"] * (xd**2).sum(1)]
         h /= np.linalg.norm(h, axis=1, keepdims=True)
-        assert np.abs(np.einsum("ki,ij,kj->k", np.c_[xf, np.ones(7)], s["F"], h)).max() < 1e-3
+        assert np.abs(np.einsum("ki,ij,kj->k", np.c_[xf, np.ones(7)], s["F"], h)).max() < 1e-8
 
 
 def test_focal_length_formula():
