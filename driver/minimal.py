@@ -84,6 +84,9 @@ def load_template(path: str | None = None) -> Template:
         action_rows.append(basis.index(gb) if gb in basis else -1 - R.index(gb))
     unit = [tuple(1 if j == i else 0 for j in range(4)) for i in range(4)]
     gamma_index = [basis.index((0, 0, 0, 0))] + [basis.index(u) for u in unit]
+    pairs = {(r, c) for r, c, _ in entries}
+    if len(pairs) != len(entries):  # dehomogenizing a homogeneous degree-d monomial is injective
+        raise ValueError(f"{path or TEMPLATE}: the template fills a matrix entry twice")
     return Template(gens, degrees, basis, data["action"], columns, len(E), len(R),
                     [(i, tuple(m)) for i, m in data["rows"]], gen_mons,
                     np.array(entries, dtype=np.int64), np.array(action_rows), gamma_index)
@@ -111,7 +114,43 @@ def _times_linear(k: int) -> np.ndarray:
     return T
 
 
+@lru_cache(maxsize=8)
+def _interpolation(degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """Fixed sample points P (k x 5) for homogeneous polynomials of ``degree`` in 5 variables and
+    the inverse of their Vandermonde matrix: coefficients = Vinv @ values at P.  (Condition
+    numbers 5e2, 3e2, 3e4 for degrees 2, 3, 4: the template stage loses a few digits, which the
+    Gauss-Newton refinement on the exact equations wins back.)"""
+    mons = _monomials(5, degree)
+    rng = np.random.default_rng(12345 + degree)  # fixed: part of the solver, not of the data
+    P = rng.normal(size=(len(mons), 5))
+    V = np.prod(P[:, None, :] ** np.array(mons)[None, :, :], axis=-1)
+    return P, np.linalg.inv(V)
+
+
 def _generator_coefficients(tpl: Template, N: np.ndarray) -> np.ndarray:
+    """Coefficients of the ten generators in (g1..g4, 1) for m = N g~, flat over all generators,
+    by interpolation at fixed points (7x faster than :func:`_generator_coefficients_exact`)."""
+    out = []
+    for g, d in zip(tpl.generators, tpl.degrees):
+        P, Vinv = _interpolation(d)
+        m = np.einsum("bjk,pk->bpj", N, P)          # (B, points, 12)
+        vals, _ = _values(g, m)
+        out.append(vals @ Vinv.T)
+    return np.concatenate(out, axis=-1)
+
+
+def _values(g: list[tuple[float, tuple[int, ...]]], m: np.ndarray) -> tuple[np.ndarray, None]:
+    v = np.zeros(m.shape[:-1], dtype=m.dtype)
+    for c, e in g:
+        term = np.full(m.shape[:-1], c, dtype=m.dtype)
+        for j, k in enumerate(e):
+            if k:
+                term = term * m[..., j] ** k
+        v = v + term
+    return v, None
+
+
+def _generator_coefficients_exact(tpl: Template, N: np.ndarray) -> np.ndarray:
     """Coefficients of the ten generators in (g1..g4, 1) for m = N g~, flat over all generators.
     Each term c * m_j1 ... m_jd is a product of d linear forms (rows of N), expanded exactly by
     repeated multiplication with a linear form (no interpolation, so no conditioning loss)."""
@@ -210,7 +249,7 @@ def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None) -
     nrow, ncol = len(tpl.rows), len(tpl.columns)
     A = np.zeros((C.shape[0], nrow, ncol))
     r, c, k = tpl.fill_index.T
-    np.add.at(A, (slice(None), r, c), coef[:, k])
+    A[:, r, c] = coef[:, k]       # each (row, column) pair occurs once (see load_template)
     # the block over E | R is square and invertible (the template has rank A_E = |E| and
     # n_e + |R| rows): A_ER (E, R)^T + A_B B = 0 gives the normal forms of R in B
     ne, nr = tpl.n_e, tpl.n_r

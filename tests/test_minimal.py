@@ -102,3 +102,11 @@ def test_bad_input(xf, xd, msg):
 
 def test_contract_import():
     from driver.minimal import solve_f_e_lambda as s  # noqa: F401
+
+
+def test_interpolated_coefficients_match_the_exact_expansion():
+    from driver.minimal import _generator_coefficients, _generator_coefficients_exact
+    N = np.random.default_rng(5).normal(size=(3, 12, 5))
+    tpl = load_template()
+    a, b = _generator_coefficients(tpl, N), _generator_coefficients_exact(tpl, N)
+    assert np.allclose(a, b, rtol=1e-8, atol=1e-8 * np.abs(b).max())
