@@ -29,6 +29,7 @@ class Kind:
     to_m2: Callable[[list[dict[str, Any]]], dict[str, Any]]
     split: Callable[[dict[str, Any], list[dict[str, Any]]], list[Any]]
     batchable: bool = True
+    python: Callable[[dict[str, Any]], Any] | None = None  # a numpy job, run in the worker itself
 
 
 def _rm_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -60,6 +61,11 @@ def _probe_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
     return {"jobs": [{k: v for k, v in s.items() if k != "kind"} for s in specs]}
 
 
+def _fel(spec: dict[str, Any]) -> Any:
+    from .feljobs import run_fel_job
+    return run_fel_job(spec)
+
+
 KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("rm", "rm_tables.m2", {"n": int, "seed": int, "field": int}, _rm_to_m2, _rm_split),
     Kind("rm_section4", "rm_tables.m2", {"seed": int, "field": int, "parts": list}, _section4_to_m2,
@@ -68,6 +74,8 @@ KINDS: dict[str, Kind] = {k.name: k for k in [
          lambda out, specs: [out], batchable=False),
     Kind("probe", "probe.m2", {"behaviour": str}, _probe_to_m2,
          lambda out, specs: out["results"]),
+    Kind("fel", "", {"scenario": str, "seed": int, "count": int}, lambda specs: {},
+         lambda out, specs: [], batchable=False, python=_fel),
 ]}
 
 
@@ -137,6 +145,16 @@ def run_batch(specs: list[dict[str, Any]], timeout: float = 3600.0,
         raise DriverError("run_batch: a batch must hold one kind of job")
     if kind.name == "probe":
         _probe_worker_death(specs)
+    if kind.python is not None:  # numpy jobs: no M2; an exception is the job's failure
+        outs = []
+        for s in specs:
+            t0 = time.monotonic()
+            try:
+                outs.append(outcome(s, "done", result=kind.python(s), seconds=time.monotonic() - t0))
+            except Exception as exc:  # noqa: BLE001 - recorded with its reason, never raised
+                outs.append(outcome(s, "failed", reason="error", error=f"{type(exc).__name__}: {exc}",
+                                    seconds=time.monotonic() - t0))
+        return outs
     t0 = time.monotonic()
     try:
         out = run_script(kind.script, kind.to_m2(specs), timeout=timeout * len(specs), memory_mb=memory_mb)

@@ -35,6 +35,7 @@ class Cell:
     default: Any = _MISSING
     blank: bool = False
     kind: str = "value"
+    extra: dict[str, Any] = field(default_factory=dict)  # "percent" cells: printed text, n_paper
 
     @property
     def ident(self) -> str:
@@ -65,7 +66,8 @@ def load_table(path: Path, prefix: str) -> PaperTable:
         for c in data["cells"]:
             row, _, column = c["key"].partition("/")
             table.cells.append(Cell(table.name, row, column or "value", c["label"], c["value"], c["path"],
-                                    kind=c.get("kind", "value")))
+                                    kind=c.get("kind", "value"),
+                                    extra={k: c[k] for k in ("printed", "n_paper") if k in c}))
         return table
     for r in data["rows"]:
         base = r.get("path", f"{prefix}/{r['key']}")  # a row may name its own place, e.g. "n2/*"

@@ -19,11 +19,28 @@ class Verdict:
     note: str | None
     places: list[str] | None = None  # where each value of ``ours`` was found (path with seeds)
 
+    n: int | None = None  # "percent" cells: the number of our samples
+
     @property
     def status(self) -> str:
         if not self.ours:
             return MISSING
+        if self.cell.kind == "percent":
+            tol = percent_tolerance(self.cell, self.n)
+            return OK if all(abs(v - self.cell.paper) <= tol for v in self.ours) else BAD
         return OK if all(v == self.cell.paper for v in self.ours) else BAD
+
+
+def percent_tolerance(cell: Cell, n: int | None) -> float:
+    """3 standard errors of the difference of two sample percentages (ours with n samples, the
+    paper's with n_paper), at the paper's fraction, plus half a unit of its last printed digit."""
+    import math
+    p = cell.paper / 100.0
+    n_paper = cell.extra.get("n_paper", 500000)
+    var = p * (1 - p) * ((1.0 / n if n else 0.0) + 1.0 / n_paper)
+    printed = str(cell.extra.get("printed", cell.paper))
+    digits = len(printed.split(".")[1]) if "." in printed else 0
+    return 100.0 * 3.0 * math.sqrt(var) + 0.5 * 10.0 ** (-digits)
 
 
 def compare(table: PaperTable, computed: dict[str, Any], notes: dict[str, Any]) -> list[Verdict]:
@@ -35,7 +52,11 @@ def compare(table: PaperTable, computed: dict[str, Any], notes: dict[str, Any]) 
         if c.kind == "terms":  # a printed list of terms: how many of them do we find?
             ours = [terms_present(c.paper, o) for o in ours]
             c = replace(c, paper=len(c.paper))
-        out.append(Verdict(c, ours, cell_notes.get(c.ident), [w for w, _ in items]))
+        n = None
+        if c.kind == "percent":
+            ns = [v for _, v in resolve_items(computed, c.path.split("/")[0] + "/n")]
+            n = ns[0] if ns else None
+        out.append(Verdict(c, ours, cell_notes.get(c.ident), [w for w, _ in items], n))
     return out
 
 
@@ -63,6 +84,8 @@ def _fmt(v: Any) -> str:
 
 
 def _ours(v: Verdict) -> str:
+    if v.cell.kind == "percent" and v.ours:
+        return f"{v.ours[0]:.3g} (± {percent_tolerance(v.cell, v.n):.2g}, n = {v.n})"
     distinct = []
     for x in v.ours:
         if x not in distinct:

@@ -39,6 +39,13 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
     "dv": ("dv_tables.m2", [("dv-table1", "table1"), ("dv-table2", "table2"),
                             ("dv-table3", "table3"), ("dv-examples", "examples")]),
     "rm": ("rm_tables.m2", [("rm-results", ""), ("rm-table2", "")]),
+    "fel": ("", [("dv-solver", "")]),
+}
+
+#: the f+E+λ experiments (numpy jobs): jobs of ``count`` scenes per scenario
+FEL_SPECS: dict[str, dict[str, Any]] = {
+    "quick": {"scenarios": ["noise-free"], "jobs": 20, "count": 1000},
+    "full": {"scenarios": ["noise-free"], "jobs": 500, "count": 1000},
 }
 
 #: per paper and profile: the M2 spec
@@ -106,9 +113,15 @@ def dv_jobs(profile: str) -> list[dict[str, Any]]:
              "tables": [prefix for _, prefix in tables]}]
 
 
+def fel_jobs(profile: str) -> list[dict[str, Any]]:
+    cfg = FEL_SPECS[get_profile(profile).name]
+    return [{"kind": "fel", "scenario": sc, "seed": seed, "count": cfg["count"]}
+            for sc in cfg["scenarios"] for seed in range(1, cfg["jobs"] + 1)]
+
+
 def paper_jobs(paper: str, profile: str) -> list[dict[str, Any]]:
     get_paper(paper)
-    return rm_jobs(profile) if paper == "rm" else dv_jobs(profile)
+    return {"rm": rm_jobs, "dv": dv_jobs, "fel": fel_jobs}[paper](profile)
 
 
 def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dict[str, Any], list[int]]:
@@ -118,6 +131,16 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
     if paper == "dv":
         rec = store.get(specs[0])
         return (rec.result if rec and rec.status == "done" and rec.code == code else {}), list(specs[0]["seeds"])
+    if paper == "fel":
+        from .feljobs import aggregate
+        by: dict[str, list[dict[str, Any]]] = {}
+        fel_seeds: set[int] = set()
+        for spec in specs:
+            rec = store.get(spec)
+            if rec is not None and rec.status == "done" and rec.code == code:
+                by.setdefault(spec["scenario"].replace("-", "_"), []).append(rec.result)
+                fel_seeds.add(spec["seed"])
+        return {k: aggregate(v) for k, v in by.items()}, sorted(fel_seeds)
     computed: dict[str, Any] = {}
     seeds: set[int] = set()
     for spec in specs:
@@ -150,7 +173,8 @@ def run(paper: str, profile_name: str, *, store_path: Path = DEFAULT_STORE, sche
         memory_mb: int | None = None, progress: bool = True, log=print) -> SweepStats:
     """Run (or resume) a paper's sweep into the store."""
     specs = paper_jobs(paper, profile_name)
-    m2_executable()  # a missing M2 is a clear error before any job starts
+    if paper != "fel":
+        m2_executable()  # a missing M2 is a clear error before any job starts
     name = sweep_name(paper, profile_name)
     with Store(store_path) as store, make_executor(scheduler, workers) as ex:
         log(f"[{paper}] sweep {name}: {len(specs)} jobs, store {store_path}"
@@ -175,7 +199,7 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
         failed = [r for r in store.records(sweep_name(paper, profile_name)) if r.status != "done"]
     out_dir.mkdir(parents=True, exist_ok=True)
     prov = provenance(profile.name, seeds, command)
-    prov["m2_script"] = f"driver/m2/{script}"
+    prov["m2_script" if script else "job"] = f"driver/m2/{script}" if script else "driver/feljobs.py"
     prov["store"] = str(store_path)
     prov["jobs"] = {"total": len(specs), "failed": len(failed)}
     if computed.get("m2_version"):

@@ -110,3 +110,26 @@ def test_interpolated_coefficients_match_the_exact_expansion():
     tpl = load_template()
     a, b = _generator_coefficients(tpl, N), _generator_coefficients_exact(tpl, N)
     assert np.allclose(a, b, rtol=1e-8, atol=1e-8 * np.abs(b).max())
+
+
+def test_fel_numpy_job_and_its_failures():
+    from driver.jobs import run_batch
+    [o] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 50}])
+    assert o["status"] == "done" and o["m2_version"] is None
+    r = o["result"]
+    assert sum(r["real_roots"].values()) == 50 and sum(r["positive_f"].values()) == 50
+    assert all(int(k) % 2 == 1 for k in r["real_roots"])  # 23 roots: an odd number of real ones
+    [again] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 50}])
+    assert again["result"] == r  # same spec and seed, same result
+    [bad] = run_batch([{"kind": "fel", "scenario": "underwater", "seed": 1, "count": 5}])
+    assert bad["status"] == "failed" and "unknown or not yet implemented scenario" in bad["error"]
+
+
+def test_percent_tolerance():
+    from driver.paperdata import Cell
+    from driver.report import Verdict, percent_tolerance
+    c = Cell("T", "r", "c", "l", 21.0, "x/y", kind="percent", extra={"printed": "21.0", "n_paper": 500000})
+    tol = percent_tolerance(c, 20000)
+    assert tol == pytest.approx(100 * 3 * np.sqrt(0.21 * 0.79 * (1 / 20000 + 1 / 500000)) + 0.05)
+    assert Verdict(c, [21.5], None, None, 20000).status == "✓"
+    assert Verdict(c, [23.0], None, None, 20000).status == "✗"

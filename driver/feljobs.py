@@ -1,0 +1,68 @@
+"""Numpy jobs: the f+E+λ solver on batches of random scenes (Section 5.2's experiments).
+
+A job ``{"kind": "fel", "scenario": "noise-free", "seed": s, "count": n}`` solves n scenes drawn
+from seed s and returns histograms: the number of real solutions on G''_[v] (Tables 5, 7, 9)
+and of positive real focal lengths from (27) (Tables 6, 8, 10), with the accuracy of the root
+closest to the ground truth.  Only the noise-free scenario is implemented so far.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .errors import DriverError
+
+SCENARIOS = ("noise-free",)
+
+
+def run_fel_job(spec: dict[str, Any]) -> dict[str, Any]:
+    from .minimal import solve_batch
+    from .scenes import paper_scenes
+    scenario, seed, count = spec["scenario"], spec["seed"], spec["count"]
+    if scenario not in SCENARIOS:
+        raise DriverError(f"fel job: unknown or not yet implemented scenario {scenario!r}; "
+                          f"expected one of {', '.join(SCENARIOS)}")
+    if count < 1:
+        raise DriverError(f"fel job: count must be positive, got {count}")
+    xf, xd, truth = paper_scenes(count, seed)
+    out = solve_batch(xf, xd)
+    real = [len(s) for s in out["solutions"]]
+    pos = [sum(1 for q in s if np.isfinite(q["f"])) for s in out["solutions"]]
+    lam_err, f_err = [], []
+    for sols, lam, f in zip(out["solutions"], truth["lam"], truth["f"]):
+        lam_err.append(min((abs(q["lam"] - lam) / max(abs(lam), 1e-300) for q in sols), default=np.inf))
+        f_err.append(min((abs(q["f"] - f) / f for q in sols if np.isfinite(q["f"])), default=np.inf))
+    lam_err, f_err = np.array(lam_err), np.array(f_err)
+
+    def hist(values: list[int]) -> dict[str, int]:
+        return {str(k): int(c) for k, c in zip(*np.unique(values, return_counts=True))}
+
+    def log_hist(e: np.ndarray) -> dict[str, int]:  # log10 relative error in bins of 0.5 (Figure 1)
+        b = np.where(np.isfinite(e) & (e > 0), np.floor(2 * np.log10(np.where(e > 0, e, 1))) / 2, 99)
+        return {f"{k:g}": int(c) for k, c in zip(*np.unique(b, return_counts=True))}
+
+    return {"scenario": scenario, "seed": seed, "count": count,
+            "real_roots": hist(real), "positive_f": hist(pos),
+            "failed": int(np.sum(out["failed"])),
+            "no_close_root": int(np.sum(lam_err > 1e-6)),
+            "log10_err_lam": log_hist(lam_err), "log10_err_f": log_hist(f_err)}
+
+
+def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """Sum the histograms of many jobs of one scenario; percentages per count."""
+    n = sum(r["count"] for r in results)
+    out: dict[str, Any] = {"n": n, "jobs": len(results)}
+    for key in ("real_roots", "positive_f", "log10_err_lam", "log10_err_f"):
+        total: dict[str, int] = {}
+        for r in results:
+            for k, c in r[key].items():
+                total[k] = total.get(k, 0) + c
+        if key in ("real_roots", "positive_f"):  # every possible count, observed or not
+            total = {str(k): total.get(str(k), 0) for k in range(24)}
+            out[key] = {k: 100.0 * c / n for k, c in total.items()}
+        out[key + "_counts"] = total
+    out["failed"] = sum(r["failed"] for r in results)
+    out["no_close_root"] = sum(r["no_close_root"] for r in results)
+    return out
