@@ -13,7 +13,7 @@ def run(*args):
     return subprocess.run([sys.executable, "-m", "driver", *args], capture_output=True, text=True)
 
 
-@pytest.mark.parametrize("sub", [[], ["run"], ["status"], ["retry"], ["report"], ["reproduce"], ["job"], ["bench"]])
+@pytest.mark.parametrize("sub", [[], ["run"], ["status"], ["retry"], ["report"], ["reproduce"], ["job"], ["template"], ["bench"]])
 def test_help(sub):
     out = run(*sub, "--help")
     assert out.returncode == 0 and "usage" in out.stdout
