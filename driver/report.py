@@ -143,6 +143,8 @@ def render_findings(used: set[str], notes: dict[str, Any]) -> str:
         out.append(f"### [{key}] {f['title']}\n\n{f['text']}\n")
         if f.get("session"):
             out.append("Rerun (from the repository root, `M2 -q`):\n\n```m2\n" + f["session"].strip() + "\n```\n")
+        if f.get("shell"):
+            out.append("Rerun (from the repository root):\n\n```sh\n" + f["shell"].strip() + "\n```\n")
     return "\n".join(out)
 
 

@@ -206,7 +206,7 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
         prov["m2_version_of_results"] = computed["m2_version"]
     (out_dir / f"{paper}-computed.json").write_text(json.dumps({"provenance": prov, "computed": computed},
                                                                indent=1, sort_keys=True))
-    notes = load_notes(paper)
+    notes = load_notes("dv" if paper == "fel" else paper)  # the solver experiments belong to DV
     command_for = recompute_command(paper, specs)
     summary: dict[str, dict[str, int]] = {}
     for stem, _prefix in tables:

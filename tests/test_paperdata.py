@@ -43,7 +43,9 @@ def test_every_note_points_to_a_finding():
     notes = load_notes("dv")
     assert set(notes["cells"].values()) <= set(notes["findings"])
     for f in notes["findings"].values():
-        assert f["title"] and f["text"] and "needsPackage" in f["session"]
+        # an M2 session to rerun, or a driver command (numeric experiments)
+        assert f["title"] and f["text"]
+        assert "needsPackage" in f.get("session", "") or "python3 -m driver" in f.get("shell", "")
 
 
 def test_terms_present_counts_printed_terms_up_to_global_sign():
