@@ -12,8 +12,10 @@ The paper's description, and the choices it leaves open (documented here, used e
   point offset, square pixels).
 * The right image is distorted by the division model x_u = x_d / (1 + λ |x_d|^2) with λ
   uniform in [-0.7, 0].
-* Noise (the σ = 2 pixel scenario, not used yet) would need a pixel scale, which the paper does
-  not state: we will take 1000 pixels per unit of image coordinates (a 1000 px focal length).
+* Noise (the σ = 2 pixel scenario): the paper does not state the pixel scale; we take 1000
+  pixels per unit of image coordinates (a 1000 px focal length for the camera with f = 1), and
+  add independent Gaussian noise of σ = 2 px to both coordinates of both images (to the
+  distorted coordinates in the right image).
 
 Scenes whose points fall behind a camera are redrawn.
 """
@@ -99,6 +101,17 @@ def paper_scenes(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, dict[str, A
             arr.extend(val[ok])
     return (np.array(out_f[:n]), np.array(out_d[:n]),
             {"f": np.array(fs[:n]), "lam": np.array(lams[:n]), "F": np.array(Fs[:n])})
+
+
+PIXELS_PER_UNIT = 1000.0
+
+
+def noisy_scenes(n: int, seed: int, sigma_px: float = 2.0) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+    """Section 5.2's scenes with Gaussian image noise of ``sigma_px`` pixels (see the module notes)."""
+    xf, xd, truth = paper_scenes(n, seed)
+    rng = np.random.default_rng([seed, 2])  # a stream of its own: the scenes equal the noise-free ones
+    s = sigma_px / PIXELS_PER_UNIT
+    return xf + rng.normal(scale=s, size=xf.shape), xd + rng.normal(scale=s, size=xd.shape), truth
 
 
 def synthetic_scenes(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:

@@ -133,3 +133,11 @@ def test_percent_tolerance():
     assert tol == pytest.approx(100 * 3 * np.sqrt(0.21 * 0.79 * (1 / 20000 + 1 / 500000)) + 0.05)
     assert Verdict(c, [21.5], None, None, 20000).status == "✓"
     assert Verdict(c, [23.0], None, None, 20000).status == "✗"
+
+
+def test_noisy_scenes_share_the_noise_free_geometry():
+    from driver.scenes import noisy_scenes, paper_scenes
+    a = paper_scenes(5, 7)
+    b = noisy_scenes(5, 7)
+    assert np.allclose(a[2]["lam"], b[2]["lam"]) and not np.allclose(a[0], b[0])
+    assert 0 < np.abs(a[0] - b[0]).max() < 0.05   # 2 px at 1000 px per unit
