@@ -3,8 +3,8 @@
 A job ``{"kind": "fel", "scenario": "noise-free", "seed": s, "count": n}`` solves n scenes drawn
 from seed s and returns histograms: the number of real solutions on G''_[v] (Tables 5, 7, 9)
 and of positive real focal lengths from (27) (Tables 6, 8, 10), with the accuracy of the root
-closest to the ground truth.  Scenarios: "noise-free" (Tables 5, 6) and "noise" (σ = 2 px,
-Tables 7, 8); the close-to-sideways motion (Tables 9, 10) is not implemented yet.
+closest to the ground truth.  Scenarios: "noise-free" (Tables 5, 6), "noise" (σ = 2 px,
+Tables 7, 8) and "sideways" (close-to-sideways motion, noise-free, Tables 9, 10).
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 
 from .errors import DriverError
 
-SCENARIOS = ("noise-free", "noise")
+SCENARIOS = ("noise-free", "noise", "sideways")
 
 
 def run_fel_job(spec: dict[str, Any]) -> dict[str, Any]:
@@ -27,7 +27,10 @@ def run_fel_job(spec: dict[str, Any]) -> dict[str, Any]:
                           f"expected one of {', '.join(SCENARIOS)}")
     if count < 1:
         raise DriverError(f"fel job: count must be positive, got {count}")
-    xf, xd, truth = (paper_scenes if scenario == "noise-free" else noisy_scenes)(count, seed)
+    if scenario == "noise":
+        xf, xd, truth = noisy_scenes(count, seed)
+    else:
+        xf, xd, truth = paper_scenes(count, seed, "sideways" if scenario == "sideways" else "general")
     out = solve_batch(xf, xd)
     real = [len(s) for s in out["solutions"]]
     pos = [sum(1 for q in s if np.isfinite(q["f"])) for s in out["solutions"]]

@@ -44,8 +44,8 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
 
 #: the f+E+λ experiments (numpy jobs): jobs of ``count`` scenes per scenario
 FEL_SPECS: dict[str, dict[str, Any]] = {
-    "quick": {"scenarios": ["noise-free", "noise"], "jobs": 20, "count": 1000},
-    "full": {"scenarios": ["noise-free", "noise"], "jobs": 500, "count": 1000},
+    "quick": {"scenarios": ["noise-free", "noise", "sideways"], "jobs": 20, "count": 1000},
+    "full": {"scenarios": ["noise-free", "noise", "sideways"], "jobs": 500, "count": 1000},
 }
 
 #: per paper and profile: the M2 spec

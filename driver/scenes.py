@@ -17,6 +17,13 @@ The paper's description, and the choices it leaves open (documented here, used e
   add independent Gaussian noise of σ = 2 px to both coordinates of both images (to the
   distorted coordinates in the right image).
 
+* Close-to-sideways motion (Tables 9, 10): the first camera looks at the origin as above; the
+  second has the same orientation and its centre is moved within the image plane (a lateral
+  translation of length uniform in [2, 10] in a uniform direction perpendicular to the optical
+  axis: the paper gives no length); then each projection matrix P = [R | -R c] is multiplied on
+  the right by the rotation diag(Q, 1) with Q a rotation by 0.01 degrees about a uniform axis,
+  which tilts the optical axis and moves the centre, as the paper describes.
+
 Scenes whose points fall behind a camera are redrawn.
 """
 
@@ -69,16 +76,49 @@ def project(R: np.ndarray, centre: np.ndarray, X: np.ndarray) -> tuple[np.ndarra
     return Xc, Xc[..., 2]
 
 
-def paper_scenes(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
+def small_rotations(rng: np.random.Generator, n: int, degrees: float) -> np.ndarray:
+    """Rotations by ``degrees`` about uniform axes (Rodrigues)."""
+    k = rng.normal(size=(n, 3))
+    k /= np.linalg.norm(k, axis=1, keepdims=True)
+    a = np.deg2rad(degrees)
+    K = np.zeros((n, 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K -= np.swapaxes(K, 1, 2)
+    return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+
+
+def sideways_pair(rng: np.random.Generator, m: int) -> tuple[np.ndarray, ...]:
+    """Two cameras with parallel optical axes and a lateral baseline, then perturbed by 0.01°."""
+    R1, c1 = look_at(rng, m)
+    direction = rng.normal(size=(m, 3))
+    direction -= np.sum(direction * R1[:, 2], axis=1, keepdims=True) * R1[:, 2]  # perpendicular to the axis
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    c2 = c1 + direction * rng.uniform(2, 10, (m, 1))
+    R2 = R1.copy()
+    # P [Q 0; 0 1] = [R Q | -R c]: rotation R Q, centre Q^T c
+    out = []
+    for R, c in ((R1, c1), (R2, c2)):
+        Q = small_rotations(rng, m, 0.01)
+        out += [R @ Q, np.einsum("nji,nj->ni", Q, c)]
+    return tuple(out)
+
+
+def paper_scenes(n: int, seed: int, motion: str = "general") -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """``n`` noise-free scenes: xf (n, 7, 2) in the camera with focal length f, xd (n, 7, 2)
-    distorted in the camera with focal length 1, and the ground truth (f, λ, F normalized)."""
+    distorted in the camera with focal length 1, and the ground truth (f, λ, F normalized).
+    ``motion``: "general" or "sideways" (see the module notes)."""
+    if motion not in ("general", "sideways"):
+        raise ValueError(f"unknown camera motion {motion!r}; expected 'general' or 'sideways'")
     rng = np.random.default_rng(seed)
     out_f, out_d, fs, lams, Fs = [], [], [], [], []
     while len(fs) < n:
         m = n - len(fs)
         X = rng.uniform(-10, 10, (m, 7, 3))
-        R1, c1 = look_at(rng, m)
-        R2, c2 = look_at(rng, m)
+        if motion == "general":
+            R1, c1 = look_at(rng, m)
+            R2, c2 = look_at(rng, m)
+        else:
+            R1, c1, R2, c2 = sideways_pair(rng, m)
         f = rng.uniform(0.5, 2.5, m)
         lam = rng.uniform(-0.7, 0.0, m)
         X1, z1 = project(R1, c1, X)

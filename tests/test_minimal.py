@@ -141,3 +141,14 @@ def test_noisy_scenes_share_the_noise_free_geometry():
     b = noisy_scenes(5, 7)
     assert np.allclose(a[2]["lam"], b[2]["lam"]) and not np.allclose(a[0], b[0])
     assert 0 < np.abs(a[0] - b[0]).max() < 0.05   # 2 px at 1000 px per unit
+
+
+def test_sideways_scenes_have_nearly_parallel_axes():
+    from driver.scenes import paper_scenes
+    xf, xd, t = paper_scenes(20, 4, "sideways")
+    h = np.concatenate([xd, (1 + t["lam"][:, None] * (xd**2).sum(-1))[..., None]], -1)
+    res = np.einsum("nki,nij,nkj->nk", np.concatenate([xf, np.ones(xf.shape[:2] + (1,))], -1), t["F"], h)
+    assert np.abs(res).max() < 1e-10
+    # parallel optical axes make F's last row and column nearly vanish apart from the epipolar line
+    with pytest.raises(ValueError, match="unknown camera motion"):
+        paper_scenes(2, 1, "forwards")
