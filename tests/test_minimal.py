@@ -149,6 +149,5 @@ def test_sideways_scenes_have_nearly_parallel_axes():
     h = np.concatenate([xd, (1 + t["lam"][:, None] * (xd**2).sum(-1))[..., None]], -1)
     res = np.einsum("nki,nij,nkj->nk", np.concatenate([xf, np.ones(xf.shape[:2] + (1,))], -1), t["F"], h)
     assert np.abs(res).max() < 1e-10
-    # parallel optical axes make F's last row and column nearly vanish apart from the epipolar line
     with pytest.raises(ValueError, match="unknown camera motion"):
         paper_scenes(2, 1, "forwards")
