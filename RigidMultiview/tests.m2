@@ -185,6 +185,7 @@ assert(isSubset(apply(flatten entries gens gb K, degree), U#"degrees"));
 assert(try (groebnerFanDegrees(K, Symmetries => {{1,0,2,3}}); false) else true);
 assert(try (groebnerFanDegrees(K, Symmetries => {{1,1,2,3}}); false) else true);
 assert(try (groebnerFanDegrees ideal(x_1^2 - x_2); false) else true);
+assert(try (groebnerFanDegrees ideal((GF 4)[z]_0); false) else true);
 ///
 
 -- imageDimension (Corollary 13): a triangle (1,1,1) has a 6-dimensional image; with (11),
@@ -202,6 +203,7 @@ c = imageDimension(A, {X_0 + 2*X_1 - X_3});
 assert(#c == 1 and (first c)#"rank" == 2);
 assert(try (imageDimension(randomCameras(2, Seed => 1), {X_0}); false) else true);
 assert(try (imageDimension(A, {}); false) else true);
+assert(try (imageDimension(A, {(kk[p,q,r])_0}); false) else true);
 assert(try (imageDimension(A, {(ring X_0)_0 * 0 + X_0, (kk[y])_0}); false) else true);
 ///
 

@@ -113,16 +113,16 @@ def bench_driver(log=print, seeds: int = 4) -> dict:
 def bench_solver(log=print, batch: int = 2000, seed: int = 1) -> dict:
     """The f+E+λ solver: µs per instance (batched) against numpy's batched solve of a 103x103
     system with 23 right-hand sides plus eig of a 23x23 matrix, measured in the same run, and the
-    accuracy on synthetic scenes (median log10 relative error of λ, best real root).
+    accuracy on Section 5.2's noise-free scenes (median log10 relative error of λ, best real root).
     Run with one BLAS thread (OPENBLAS_NUM_THREADS=1) for per-core figures."""
     import time
 
     import numpy as np
 
     from .minimal import solve_batch, solve_complex
-    from .scenes import synthetic_scenes
+    from .scenes import paper_scenes
 
-    xf, xd, truth = synthetic_scenes(batch, seed)
+    xf, xd, truth = paper_scenes(batch, seed)
     solve_complex(xf[:4], xd[:4])
     t0 = time.perf_counter()
     out = solve_complex(xf, xd)

@@ -22,14 +22,15 @@ from .m2run import check_spec, run_script
 
 @dataclass(frozen=True)
 class Kind:
-    """One job kind: its M2 script, required fields, and how a batch maps to one M2 spec."""
+    """One job kind: its required fields, and either an M2 script (with how a batch maps to one
+    M2 spec and back) or a Python function (a numpy job, run in the worker itself)."""
     name: str
-    script: str
     required: dict[str, type | tuple[type, ...]]
-    to_m2: Callable[[list[dict[str, Any]]], dict[str, Any]]
-    split: Callable[[dict[str, Any], list[dict[str, Any]]], list[Any]]
+    script: str | None = None
+    to_m2: Callable[[list[dict[str, Any]]], dict[str, Any]] | None = None
+    split: Callable[[dict[str, Any], list[dict[str, Any]]], list[Any]] | None = None
     batchable: bool = True
-    python: Callable[[dict[str, Any]], Any] | None = None  # a numpy job, run in the worker itself
+    python: Callable[[dict[str, Any]], Any] | None = None
 
 
 def _rm_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -67,15 +68,13 @@ def _fel(spec: dict[str, Any]) -> Any:
 
 
 KINDS: dict[str, Kind] = {k.name: k for k in [
-    Kind("rm", "rm_tables.m2", {"n": int, "seed": int, "field": int}, _rm_to_m2, _rm_split),
-    Kind("rm_section4", "rm_tables.m2", {"seed": int, "field": int, "parts": list}, _section4_to_m2,
+    Kind("rm", {"n": int, "seed": int, "field": int}, "rm_tables.m2", _rm_to_m2, _rm_split),
+    Kind("rm_section4", {"seed": int, "field": int, "parts": list}, "rm_tables.m2", _section4_to_m2,
          lambda out, specs: [out["section4"]], batchable=False),
-    Kind("dv", "dv_tables.m2", {"seeds": list, "eliminate": bool, "tables": list}, _dv_to_m2,
+    Kind("dv", {"seeds": list, "eliminate": bool, "tables": list}, "dv_tables.m2", _dv_to_m2,
          lambda out, specs: [out], batchable=False),
-    Kind("probe", "probe.m2", {"behaviour": str}, _probe_to_m2,
-         lambda out, specs: out["results"]),
-    Kind("fel", "", {"scenario": str, "seed": int, "count": int}, lambda specs: {},
-         lambda out, specs: [], batchable=False, python=_fel),
+    Kind("probe", {"behaviour": str}, "probe.m2", _probe_to_m2, lambda out, specs: out["results"]),
+    Kind("fel", {"scenario": str, "seed": int, "count": int}, batchable=False, python=_fel),
 ]}
 
 

@@ -134,12 +134,12 @@ def _generator_coefficients(tpl: Template, N: np.ndarray) -> np.ndarray:
     for g, d in zip(tpl.generators, tpl.degrees):
         P, Vinv = _interpolation(d)
         m = np.einsum("bjk,pk->bpj", N, P)          # (B, points, 12)
-        vals, _ = _values(g, m)
-        out.append(vals @ Vinv.T)
+        out.append(_values(g, m) @ Vinv.T)
     return np.concatenate(out, axis=-1)
 
 
-def _values(g: list[tuple[float, tuple[int, ...]]], m: np.ndarray) -> tuple[np.ndarray, None]:
+def _values(g: list[tuple[float, tuple[int, ...]]], m: np.ndarray) -> np.ndarray:
+    """A polynomial in the 12 coordinates of m (..., 12), vectorized."""
     v = np.zeros(m.shape[:-1], dtype=m.dtype)
     for c, e in g:
         term = np.full(m.shape[:-1], c, dtype=m.dtype)
@@ -147,7 +147,7 @@ def _values(g: list[tuple[float, tuple[int, ...]]], m: np.ndarray) -> tuple[np.n
             if k:
                 term = term * m[..., j] ** k
         v = v + term
-    return v, None
+    return v
 
 
 def _generator_coefficients_exact(tpl: Template, N: np.ndarray) -> np.ndarray:
@@ -171,20 +171,15 @@ def _values_and_gradients(tpl: Template, m: np.ndarray) -> tuple[np.ndarray, np.
     """The ten generators and their gradients in m, at points m (..., 12)."""
     vals, grads = [], []
     for g in tpl.generators:
-        v = np.zeros(m.shape[:-1], dtype=m.dtype)
         gr = np.zeros(m.shape, dtype=m.dtype)
         for c, e in g:
             idx = [j for j, k in enumerate(e) if k]
-            term = np.full(m.shape[:-1], c, dtype=m.dtype)
-            for j in idx:
-                term = term * m[..., j] ** e[j]
-            v = v + term
             for j in idx:  # d/dm_j of c * prod m^e
                 part = np.full(m.shape[:-1], c * e[j], dtype=m.dtype)
                 for q in idx:
                     part = part * m[..., q] ** (e[q] - (1 if q == j else 0))
                 gr[..., j] += part
-        vals.append(v)
+        vals.append(_values(g, m))
         grads.append(gr)
     return np.stack(vals, axis=-1), np.stack(grads, axis=-2)      # (..., 10), (..., 10, 12)
 
@@ -315,20 +310,16 @@ def solve_batch(xf: np.ndarray, xd: np.ndarray, return_complex: bool = False, im
     if ok.size:
         try:
             out = solve_complex(xf[ok], xd[ok], template)
-            bad = np.zeros(ok.size, dtype=bool)
-        except np.linalg.LinAlgError:
-            out, bad = None, np.ones(ok.size, dtype=bool)
-        if out is None:  # solve instance by instance to find the singular ones
             for j, b in enumerate(ok):
+                _collect(sols, b, out, j, return_complex, imag_tol)
+        except np.linalg.LinAlgError:  # a singular template in the batch: find it instance by instance
+            for b in ok:
                 try:
-                    one = solve_complex(xf[b:b + 1], xd[b:b + 1], template)
-                    _collect(sols, b, one, 0, return_complex, imag_tol)
+                    _collect(sols, b, solve_complex(xf[b:b + 1], xd[b:b + 1], template), 0,
+                             return_complex, imag_tol)
                 except np.linalg.LinAlgError:
                     failed[b] = True
                     reason[b] = "singular elimination template"
-        else:
-            for j, b in enumerate(ok):
-                _collect(sols, b, out, j, return_complex, imag_tol)
     return {"solutions": sols, "failed": failed, "reason": reason}
 
 

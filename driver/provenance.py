@@ -28,11 +28,14 @@ def git_commit() -> str:
 
 
 CODE_FILES = ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiview.m2", "RigidMultiview/*.m2",
-              "driver/m2/*.m2"]
+              "driver/m2/*.m2",
+              # the numpy jobs: solver, its template, scenes
+              "driver/minimal.py", "driver/scenes.py", "driver/feljobs.py", "driver/data/*.json"]
 
 
 def code_version() -> str:
-    """A hash of the M2 packages and job scripts: the code that computes the results."""
+    """A hash of the code that computes the results: the M2 packages and job scripts, and the
+    numpy solver with its template and scene generator."""
     import hashlib
     h = hashlib.sha256()
     for pattern in CODE_FILES:

@@ -152,10 +152,3 @@ def noisy_scenes(n: int, seed: int, sigma_px: float = 2.0) -> tuple[np.ndarray, 
     rng = np.random.default_rng([seed, 2])  # a stream of its own: the scenes equal the noise-free ones
     s = sigma_px / PIXELS_PER_UNIT
     return xf + rng.normal(scale=s, size=xf.shape), xd + rng.normal(scale=s, size=xd.shape), truth
-
-
-def synthetic_scenes(n: int, seed: int) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
-    """The benchmark's scenes: Section 5.2's generator with λ bounded away from 0 (so that the
-    relative error of λ is meaningful)."""
-    xf, xd, truth = paper_scenes(n, seed)
-    return xf, xd, truth

@@ -1,4 +1,4 @@
-"""The f+E+λ solver (contract: driver.minimal.solve_f_e_lambda) on synthetic scenes."""
+"""The f+E+λ solver (contract: driver.minimal.solve_f_e_lambda) on Section 5.2's scenes."""
 
 from __future__ import annotations
 
@@ -6,31 +6,13 @@ import numpy as np
 import pytest
 
 from driver.minimal import SolverInputError, focal_from_F, load_template, solve_batch, solve_f_e_lambda
-
-
-def rotation(rng: np.random.Generator) -> np.ndarray:
-    q = rng.normal(size=4)
-    a, b, c, d = q / np.linalg.norm(q)
-    return np.array([[a*a+b*b-c*c-d*d, 2*(b*c-a*d), 2*(b*d+a*c)],
-                     [2*(b*c+a*d), a*a-b*b+c*c-d*d, 2*(c*d-a*b)],
-                     [2*(b*d-a*c), 2*(c*d+a*b), a*a-b*b-c*c+d*d]])
+from driver.scenes import paper_scenes
 
 
 def scene(seed: int):
-    """Seven points seen by a camera with focal length f and by a distorted camera (λ)."""
-    rng = np.random.default_rng(seed)
-    f, lam = rng.uniform(0.5, 2.5), rng.uniform(-0.7, -0.05)
-    R, t = rotation(rng), rng.normal(size=3)
-    X2 = np.c_[rng.uniform(-1, 1, (7, 2)), rng.uniform(2, 4, 7)]
-    X1 = X2 @ R.T + t
-    xf = f * X1[:, :2] / X1[:, 2:]
-    xu = X2[:, :2] / X2[:, 2:]
-    ru = np.linalg.norm(xu, axis=1)
-    rd = (1 - np.sqrt(1 - 4 * lam * ru**2)) / (2 * lam * ru)   # invert the division model
-    xd = xu * (rd / ru)[:, None]
-    tx = np.array([[0, -t[2], t[1]], [t[2], 0, -t[0]], [-t[1], t[0], 0]])
-    F = np.diag([1 / f, 1 / f, 1]) @ tx @ R
-    return xf, xd, f, lam, F / np.linalg.norm(F)
+    """One noise-free scene of Section 5.2 (driver/scenes.py): xf, xd, f, λ and F."""
+    xf, xd, t = paper_scenes(1, seed)
+    return xf[0], xd[0], t["f"][0], t["lam"][0], t["F"][0]
 
 
 def test_template_shape():

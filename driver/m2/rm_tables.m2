@@ -112,8 +112,7 @@ for nk in sort keys seeds do (
                 U := groebnerFanDegrees(J, Symmetries => {toList(6 .. 11) | toList(0 .. 5)});
                 degs := sort apply(U#"degrees", degreeString);
                 row#"remark5_ugb" = new HashTable from {"bases" => U#"bases",
-                    "leading_monomials" => U#"leading_monomials", "degrees" => degs,
-                    "octics_and_quadrics" => (degs == {"0011", "1100", "2222"})};
+                    "leading_monomials" => U#"leading_monomials", "degrees" => degs};
                 row#"ms_remark5_ugb" = ms(cpuTime() - t4)));
         -- Theorem 7 (and Corollary 9 when asked for) by the power certificate of radicalCertificate
         if n == 3 and spec#?"theorem7" and spec#"theorem7" then (
