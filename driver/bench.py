@@ -125,7 +125,7 @@ def bench_solver(log=print, batch: int = 2000, seed: int = 1) -> dict:
     xf, xd, truth = paper_scenes(batch, seed)
     solve_complex(xf[:4], xd[:4])
     t0 = time.perf_counter()
-    out = solve_complex(xf, xd)
+    solve_complex(xf, xd)
     t_core = (time.perf_counter() - t0) / batch
     t0 = time.perf_counter()
     full = solve_batch(xf, xd)

@@ -15,7 +15,7 @@ from .m2run import m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
 from .provenance import code_version, provenance
 from .report import BAD, MISSING, OK, compare, write_table_report
-from .store import Store, canonical, spec_hash
+from .store import Store, canonical
 from .sweep import SweepStats, run_sweep
 
 

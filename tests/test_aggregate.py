@@ -3,7 +3,7 @@ reported with its seed and a command that recomputes it (synthetic store, no M2)
 
 from driver import reproduce as rp
 from driver.provenance import code_version
-from driver.store import Store
+from driver.store import Store, spec_hash
 
 
 def test_deviating_seed_is_reported_with_its_command(tmp_path, monkeypatch):
@@ -43,7 +43,7 @@ def test_results_of_other_code_do_not_count(tmp_path, monkeypatch):
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code="older")
-        assert st.done_hashes([rp.spec_hash(specs[0])], code_version()) == set()
+        assert st.done_hashes([spec_hash(specs[0])], code_version()) == set()
         # the rerun replaces it
         st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code=code_version())
         assert st.get(specs[0]).code == code_version()

@@ -83,7 +83,8 @@ def test_bad_input(xf, xd, msg):
 
 
 def test_contract_import():
-    from driver.minimal import solve_f_e_lambda as s  # noqa: F401
+    from driver.minimal import solve_f_e_lambda as s
+    assert callable(s)
 
 
 def test_interpolated_coefficients_match_the_exact_expansion():

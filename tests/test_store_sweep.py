@@ -3,7 +3,6 @@ cluster on loopback, and what happens when jobs or the driver fail."""
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import sqlite3
