@@ -19,11 +19,20 @@ pointsRing(ZZ, ZZ) := PolynomialRing => o -> (m, n) -> (
 worldRing = memoize((m, kk) -> (x := local X; kk(monoid[flatten apply(m, p -> apply(4, k -> x_(p + 1, k)))])))
 
 -- the image of V(constraints) in (P^2)^(mn) under the multiview map of each point: eliminate
--- the world points (affine charts X_(p,3) = 1) from the graph, as for rigidMultiviewIdeal
-multiPointIdeal = method(Options => {CoefficientRing => null})
+-- the world points (affine charts X_(p,3) = 1) from the graph, as for rigidMultiviewIdeal.
+-- Strategy "Sparse" (default) eliminates for the sparse normal form A'_i = M_i A_i N of
+-- rigidMultiviewIdeal with the constraints q(N X'_1, ..., N X'_m), which gives the ideal in the
+-- coordinates w'_(p,i) = M_i w_(p,i); ImageCoordinates => "Original" maps it back.  For four
+-- coplanar points and two cameras (Proposition 12) this takes 2 s; the elimination with the
+-- cameras as given ("Eliminate") had not finished after 12 minutes and 4 GB.
+multiPointIdeal = method(Options => {CoefficientRing => null, Strategy => "Sparse", ImageCoordinates => "Original"})
 multiPointIdeal(List, List) := Ideal => o -> (A, constraints) -> (
     fn := "multiPointIdeal";
     A = checkGeneralPosition(fn, A);
+    if not member(o.Strategy, rigidStrategies) then
+        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"Sparse\" or \"Eliminate\"");
+    if not member(o.ImageCoordinates, {"Original", "Normalized"}) then
+        error(fn | ": unknown ImageCoordinates " | toString o.ImageCoordinates | "; expected \"Original\" or \"Normalized\"");
     kk := if o.CoefficientRing === null then ring first A else o.CoefficientRing;
     A = apply(A, a -> cameraOver(fn, a, kk));
     if #constraints == 0 then error(fn | ": expected at least one constraint");
@@ -36,6 +45,7 @@ multiPointIdeal(List, List) := Ideal => o -> (A, constraints) -> (
         if #unique apply(exponents q, e -> sum take(e, {4 * p, 4 * p + 3})) != 1 then
             error(fn | ": the constraint " | toString q | " is not homogeneous in the point X_" | toString(p + 1));
     Wk := if coefficientRing W === kk then W else kk(monoid W);
+    (N, M, Ap) := if o.Strategy == "Sparse" then sparseNormalForm A else (id_(kk^4), apply(n, i -> id_(kk^3)), A);
     R := pointsRing(m, n, CoefficientRing => kk);
     x := local x;
     S := kk(monoid[x_1 .. x_(3 * m), gens R, MonomialOrder => Eliminate(3 * m)]);
@@ -43,22 +53,32 @@ multiPointIdeal(List, List) := Ideal => o -> (A, constraints) -> (
     X := apply(m, p -> matrix{{S_(3 * p)}, {S_(3 * p + 1)}, {S_(3 * p + 2)}, {1_S}});
     I := sum flatten apply(m, p -> apply(n, i -> (
         col := toS transpose matrix{apply(3, j -> R_(3 * (p * n + i) + j))};
-        minors(2, sub(A#i, S) * X#p | col))));
-    toW := map(S, Wk, flatten apply(m, p -> flatten entries X#p));
+        minors(2, sub(Ap#i, S) * X#p | col))));
+    toW := map(S, Wk, flatten apply(m, p -> flatten entries(sub(N, S) * X#p)));
     I = I + ideal apply(constraints, q -> toW (if W === Wk then q else sub(q, Wk)));
-    trim ideal (map(R, S, toList(3 * m : 0_R) | gens R)) selectInSubring(1, gens gb I))
+    Jp := trim ideal (map(R, S, toList(3 * m : 0_R) | gens R)) selectInSubring(1, gens gb I);
+    if o.ImageCoordinates == "Normalized" then Jp
+    else ideal changeImageCoordinates(gens Jp, flatten toList(m : M)))
 
 -- (10): det(cramer B_i, cramer C_j, cramer D_k, cramer E_l), one triangulation matrix per point,
--- all from the camera pair (1,2), for i, j, k, l in rows
-coplanarDeterminants = method(Options => {Rows => {1,2}})
+-- all from the camera pair (1,2), for i, j, k, l in rows.  ImageCoordinates => "Normalized":
+-- the same polynomials in the coordinates w'_(p,i) = M_i w_(p,i) of multiPointIdeal's sparse
+-- normal form (F(w) becomes F(M^-1 w')), to compare with multiPointIdeal(..., ImageCoordinates
+-- => "Normalized").
+coplanarDeterminants = method(Options => {Rows => {1,2}, ImageCoordinates => "Original"})
 coplanarDeterminants List := List => o -> A -> (
     A = checkGeneralPosition("coplanarDeterminants", A);
+    if not member(o.ImageCoordinates, {"Original", "Normalized"}) then
+        error("coplanarDeterminants: unknown ImageCoordinates " | toString o.ImageCoordinates | "; expected \"Original\" or \"Normalized\"");
     R := pointsRing(4, #A, CoefficientRing => ring first A);
     n := #A;
     Ws := apply(4, p -> fold((a, b) -> a | b, apply(n, i -> transpose matrix{apply(3, j -> R_(3 * (p * n + i) + j))})));
     Bs := apply(4, p -> triangulationMatrix(A, 1, 2, Ws#p));
-    flatten flatten flatten for i in o.Rows list for j in o.Rows list for k in o.Rows list for l in o.Rows list
-        det(cramerPoint(Bs#0, i) | cramerPoint(Bs#1, j) | cramerPoint(Bs#2, k) | cramerPoint(Bs#3, l)))
+    D := flatten flatten flatten for i in o.Rows list for j in o.Rows list for k in o.Rows list for l in o.Rows list
+        det(cramerPoint(Bs#0, i) | cramerPoint(Bs#1, j) | cramerPoint(Bs#2, k) | cramerPoint(Bs#3, l));
+    if o.ImageCoordinates == "Original" then return D;
+    Minv := apply((sparseNormalForm A)#1, inverse);
+    flatten entries changeImageCoordinates(matrix{D}, flatten toList(4 : Minv)))
 
 -- Corollary 13: Q_ij for three points with squared distances d2 = {d12^2, d13^2, d23^2}
 triangleConstraints = method(Options => {CoefficientRing => QQ})

@@ -134,6 +134,7 @@ assert fails(() -> sixteenOctics A);
 -- Section 4: the determinants (10) vanish exactly on coplanar points; the triangle constraints;
 -- the image of a plane under two cameras (the graph of a homography) has dimension 2
 TEST ///
+fails = f -> try (f(); false) else true;
 kk = ZZ/32003;
 A = randomCameras(2, Seed => 2, CoefficientRing => kk);
 D = coplanarDeterminants A;
@@ -151,7 +152,20 @@ assert all(C, q -> sub(q, {W_0 => 0, W_1 => 0, W_2 => 0, W_3 => 1, W_4 => 1, W_5
 T = kk[x_0..x_3];
 K = multiPointIdeal(A, {x_0 + 2*x_1 - x_3});
 assert(dim K - 2 == 2);
-assert(tally degrees K === tally {{1,1}, {1,1}, {1,1}, {2,0}, {1,1}, {0,2}} or dim K == 4);
+-- the graph of a homography: the three bilinear 2x2 minors of (H u | v)
+assert(tally degrees K === tally {{1,1}, {1,1}, {1,1}});
+-- the sparse normal form (default) and the elimination with the cameras as given agree
+assert(K == multiPointIdeal(A, {x_0 + 2*x_1 - x_3}, Strategy => "Eliminate"));
+assert(tally degrees multiPointIdeal(A, {x_0 + 2*x_1 - x_3}, ImageCoordinates => "Normalized") === tally degrees K);
+assert fails(() -> multiPointIdeal(A, {x_0}, Strategy => "Fast"));
+assert fails(() -> multiPointIdeal(A, {x_0}, ImageCoordinates => "Other"));
+-- (10) in the normalized coordinates: F(w) becomes F(M^-1 w') with w' = M_i A_i X = A'_i N^-1 X,
+-- and for two cameras A'_1, A'_2 drop the coordinates 0 and 1 (their focal points are e_0, e_1)
+Dn = coplanarDeterminants(A, ImageCoordinates => "Normalized");
+Ap = {map(kk^3, kk^4, {{0,1,0,0}, {0,0,1,0}, {0,0,0,1}}), map(kk^3, kk^4, {{1,0,0,0}, {0,0,1,0}, {0,0,0,1}})};
+imagesp = P -> map(kk, R, flatten flatten apply(4, p -> apply(2, i -> flatten entries(Ap#i * P#p))));
+assert(#Dn == 16 and all(Dn, d -> (imagesp coplanar) d == 0) and any(Dn, d -> (imagesp general) d != 0));
+assert fails(() -> coplanarDeterminants(A, ImageCoordinates => "Other"));
 ///
 
 -- Theorem 7 by computation: n = 2 (power 1 = Corollary 2) and n = 3 (squares suffice; with

@@ -52,7 +52,7 @@ FEL_SPECS: dict[str, dict[str, Any]] = {
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
               "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
-              "section4": ["example14", "corollary13_world", "corollary13"]},
+              "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
              "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)),
@@ -96,10 +96,11 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
             if opts:
                 spec["options"] = opts
             specs.append(spec)
-    # Section 4: the parts for seed 1, and Example 14 again for "example14_seeds" (the paper: 50)
+    # Section 4: the parts for seed 1, and Example 14 and Proposition 12 again for
+    # "example14_seeds" (the paper: Example 14 with 50 camera choices)
     if cfg.get("section4"):
         specs.append({"kind": "rm_section4", "seed": 1, "field": field, "parts": list(cfg["section4"])})
-    e14 = [p for p in cfg.get("section4", []) if p.startswith("example14")]
+    e14 = [p for p in cfg.get("section4", []) if p.startswith("example14") or p == "proposition12"]
     for seed in cfg.get("example14_seeds", []):
         if seed != 1 and e14:
             specs.append({"kind": "rm_section4", "seed": seed, "field": field, "parts": e14})
