@@ -472,6 +472,7 @@ Key
   [radicalCertificate, Constraint]
   [radicalCertificate, MaxPower]
   [radicalCertificate, CoefficientRing]
+  [radicalCertificate, Strategy]
   Generators
   MaxPower
 Headline
@@ -490,12 +491,17 @@ Inputs
     the largest power tried
   CoefficientRing => Ring
     QQ or ZZ/p; by default the ring of the cameras
+  Strategy => String
+    {\tt "Powers"} (default): powers of the generators of $J_A$ in $K$; {\tt "Saturation"}:
+    $K : B^\infty = J_A$ for the irrelevant ideal $B$ of $(\mathbb{P}^2)^{2n}$
 Outputs
   :HashTable
     {\tt "contained"}: whether $K = H + I_A(u) + I_A(v)$ lies in $J_A$; {\tt "power"}: the least
     $k \leq$ {\tt MaxPower} with $g^k \in K$ for every minimal generator $g$ of $J_A$, or
     {\tt null}; {\tt "missing"}: how many generators have no such power; {\tt "certified"}:
-    both hold, so that $\sqrt{K} = J_A$
+    both hold, so that $\sqrt{K} = J_A$.  With {\tt Strategy => "Saturation"}: {\tt "missing"}
+    counts the generators of $J_A$ outside $K : B^\infty$, and {\tt "certified"} means
+    $K \subseteq J_A = K : B^\infty$
 Description
   Text
     Theorem 7 says that the radical of $K$ is the prime ideal $J_A$.  If $K \subseteq J_A$ and
@@ -517,6 +523,18 @@ Description
   Example
     A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
     radicalCertificate A
+  Text
+    The statements are about the multiprojective variety $V(J_A) \subset (\mathbb{P}^2)^{2n}$.
+    The affine cone of $V(K)$ may have further components on which a block $u_i$ or $v_i$ is
+    zero; they do not count.  {\tt Strategy => "Saturation"} saturates $K$ by the maximal ideal
+    of each factor $\mathbb{P}^2$ in turn.  Since $K \subseteq J_A$ and $J_A$ is prime and
+    saturated, $K : B^\infty \subseteq J_A$; if every generator of $J_A$ lies in $K : B^\infty$,
+    the two agree and $V(K) = V(J_A)$.  This is the certificate for Corollary 9's sixteen octics,
+    where some generators of $J_A$ have no power in $K$ at all.  For three cameras it takes
+    about a minute and a half, so here only two cameras:
+  Example
+    A = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
+    radicalCertificate(A, Strategy => "Saturation")
 SeeAlso
   octicGenerators
   sixteenOctics

@@ -101,13 +101,22 @@ multiviewSquare = A -> (
 -- u' = M u of rigidMultiviewIdeal (a graded automorphism, so the powers that work are the same)
 -- with the generators built from the given cameras and moved there; K's Groebner basis takes
 -- under a second for n = 3 in those coordinates and much longer in the original ones.
+--
+-- Strategy => "Saturation": K' = K : B^infinity, saturated by the maximal ideal of each P^2
+-- factor in turn (B the irrelevant ideal of (P^2)^(2n)).  K is contained in J_A, which is prime
+-- and saturated, so K' is contained in J_A; if every minimal generator of J_A lies in K' then
+-- K' = J_A, and V(K) = V(J_A) in (P^2)^(2n) -- Theorem 7's and Corollary 9's statement, which is
+-- about the multiprojective variety.  (The affine cone of V(K) may have extra components where a
+-- block vanishes: for Corollary 9 and n = 3, some generators of J_A are not in rad K at all.)
 radicalStrategies = {"Octics", "Sixteen"}
 radicalCertificate = method(Options => {Generators => "Octics", Constraint => null, MaxPower => 3,
-        CoefficientRing => null})
+        CoefficientRing => null, Strategy => "Powers"})
 radicalCertificate List := HashTable => o -> A -> (
     fn := "radicalCertificate";
     if not member(o.Generators, radicalStrategies) then
         error(fn | ": unknown Generators " | toString o.Generators | "; expected \"Octics\" or \"Sixteen\"");
+    if not member(o.Strategy, {"Powers", "Saturation"}) then
+        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"Powers\" or \"Saturation\"");
     if not (instance(o.MaxPower, ZZ) and o.MaxPower >= 1) then
         error(fn | ": expected MaxPower a positive integer, got " | toString o.MaxPower);
     A = checkGeneralPosition(fn, A);
@@ -124,6 +133,13 @@ radicalCertificate List := HashTable => o -> A -> (
     Hp := changeImageCoordinates(sub(matrix{H}, R), Minv | Minv);
     K := ideal Hp + sub(multiviewSquare Ap, R);
     contained := (gens K) % Jp == 0;
+    if o.Strategy == "Saturation" then (
+        Ks := fold((I, b) -> saturate(I, ideal apply(3, j -> R_(3 * b + j))), K, toList(0 .. 2 * #A - 1));
+        missingS := #select(flatten entries gens Jp, g -> g % Ks != 0);
+        return new HashTable from {
+            "generators" => #H, "contained" => contained, "strategy" => "Saturation",
+            "saturation_equals_J" => contained and missingS == 0, "missing" => missingS,
+            "certified" => contained and missingS == 0});
     missing := select(flatten entries gens Jp, g -> g % K != 0);
     k := 1;
     while #missing > 0 and k < o.MaxPower do (

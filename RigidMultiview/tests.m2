@@ -174,6 +174,9 @@ TEST ///
 A = randomCameras(2, Seed => 2, CoefficientRing => ZZ/32003);
 c = radicalCertificate A;
 assert(c#"certified" and c#"power" == 1 and c#"generators" == 9);
+c = radicalCertificate(A, Strategy => "Saturation");
+assert(c#"certified" and c#"saturation_equals_J" and c#"missing" == 0 and c#"strategy" == "Saturation");
+assert(try (radicalCertificate(A, Strategy => "Roots"); false) else true);
 A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
 c = radicalCertificate(A, MaxPower => 1);
 assert(c#"contained" and not c#"certified" and c#"power" === null and c#"missing" > 0);

@@ -67,6 +67,11 @@ def _fel(spec: dict[str, Any]) -> Any:
     return run_fel_job(spec)
 
 
+def _interp(spec: dict[str, Any]) -> Any:
+    from .interpjobs import run_interp_job
+    return run_interp_job(spec)
+
+
 KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("rm", {"n": int, "seed": int, "field": int}, "rm_tables.m2", _rm_to_m2, _rm_split),
     Kind("rm_section4", {"seed": int, "field": int, "parts": list}, "rm_tables.m2", _section4_to_m2,
@@ -75,6 +80,8 @@ KINDS: dict[str, Kind] = {k.name: k for k in [
          lambda out, specs: [out], batchable=False),
     Kind("probe", {"behaviour": str}, "probe.m2", _probe_to_m2, lambda out, specs: out["results"]),
     Kind("fel", {"scenario": str, "seed": int, "count": int}, batchable=False, python=_fel),
+    Kind("rm_interp", {"model": str, "n": int, "seed": int, "field": int, "max_total": int}, batchable=False,
+         python=_interp),
 ]}
 
 

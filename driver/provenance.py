@@ -30,7 +30,8 @@ def git_commit() -> str:
 CODE_FILES = ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiview.m2", "RigidMultiview/*.m2",
               "driver/m2/*.m2",
               # the numpy jobs: solver, its template, scenes
-              "driver/minimal.py", "driver/scenes.py", "driver/feljobs.py", "driver/data/*.json"]
+              "driver/minimal.py", "driver/scenes.py", "driver/feljobs.py",
+              "driver/interp.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json"]
 
 
 def code_version() -> str:

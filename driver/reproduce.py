@@ -52,11 +52,13 @@ FEL_SPECS: dict[str, dict[str, Any]] = {
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
               "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
+              "example14_interp": 6,
               "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
              "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)),
-             "example14_seeds": list(range(1, 51)), "section4": ["example14", "example14_rigid", "corollary13_world", "corollary13", "proposition12"]},
+             "example14_seeds": list(range(1, 51)), "example14_interp": 6,
+             "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
 }
 
 
@@ -104,6 +106,12 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
     for seed in cfg.get("example14_seeds", []):
         if seed != 1 and e14:
             specs.append({"kind": "rm_section4", "seed": seed, "field": field, "parts": e14})
+    # Example 14's unlabeled rigid multiview variety by interpolation (driver/interp.py): the
+    # elimination (part "example14_rigid") had not finished after 15 minutes
+    if cfg.get("example14_interp"):
+        for seed in cfg.get("example14_seeds", [1]):
+            specs.append({"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": seed, "field": field,
+                          "max_total": cfg["example14_interp"]})
     return specs
 
 
@@ -153,8 +161,10 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
         if spec["kind"] == "rm":
             computed.setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
             seeds.add(spec["seed"])
+        elif spec["kind"] == "rm_interp":
+            computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {})["example14_interp"] = rec.result
         else:
-            computed.setdefault("section4", {})[str(spec["seed"])] = rec.result
+            computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {}).update(rec.result)
     return computed, sorted(seeds)
 
 
@@ -162,9 +172,11 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
     """For a place like "n2/17/...", the command that recomputes that run alone."""
     by_place = {f"n{s['n']}/{s['seed']}": s for s in specs if s["kind"] == "rm"}
     by_place.update({f"section4/{s['seed']}": s for s in specs if s["kind"] == "rm_section4"})
+    by_place.update({f"section4/{s['seed']}/example14_interp": s for s in specs if s["kind"] == "rm_interp"})
 
     def command_for(where: str) -> str | None:
-        spec = by_place.get("/".join(where.split("/")[:2]))
+        parts = where.split("/")
+        spec = by_place.get("/".join(parts[:3])) or by_place.get("/".join(parts[:2]))
         return None if spec is None else f"python3 -m driver job '{canonical(spec)}'"
     return command_for if paper == "rm" else None
 

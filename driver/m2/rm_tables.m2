@@ -10,8 +10,8 @@
 -- class; for n = 2 also the Betti table, multidegree, Corollary 2, Theorem 7 and Remark 5; for
 -- the seeds in "remark5_ugb" Remark 5's universal Groebner basis through gfan; for
 -- n = 3 the Betti table when "betti3" is set, Theorem 7 when "theorem7" is set, Corollary 9's
--- containment and cover when "corollary9" is set (its power certificate up to
--- "corollary9_max_power").  Nothing is copied from the paper.
+-- containment, saturation certificate and cover when "corollary9" is set.  Nothing is copied
+-- from the paper.
 
 needsPackage "JSON";
 repoRoot = realpath(currentFileDirectory | "../..") | "/";
@@ -87,9 +87,9 @@ for nk in sort keys seeds do (
             row#"cohen_macaulay" = (length C == codim J);
             row#"last_syzygy_degrees" = apply(degrees C_(length C), degreeString);
             M := multidegree J;
-            t := gens ring M;
-            printedMultidegree := 2 * ((t#0^2 + t#0*t#1 + t#1^2) * (t#2 + t#3) + (t#0 + t#1) * (t#2^2 + t#2*t#3 + t#3^2));
-            row#"multidegree_equals_printed" = (M == printedMultidegree);
+            -- the coefficients by exponent vector in (u_1, u_2, v_1, v_2), e.g. "2010" for u_1^2 v_1
+            row#"multidegree_coefficients" = new HashTable from apply(terms M, m ->
+                concatenate apply(first exponents m, toString) => lift(leadCoefficient m, ZZ));
             row#"multidegree_terms" = #terms M;
             row#"multidegree" = toString M;
             row#"corollary2" = (J == multiviewSquare A + ideal octicGenerators A);
@@ -119,16 +119,14 @@ for nk in sort keys seeds do (
             t2 := cpuTime();
             row#"theorem7" = certificateData radicalCertificate A;
             row#"ms_theorem7" = ms(cpuTime() - t2));
-        -- Corollary 9: the 16 octics lie in J_A, and the cover of its proof (every point of V_A is
-        -- triangulated by B_1^12, B_2^12, B_1^13 or B_2^13).  The power certificate is only tried
-        -- when "corollary9_max_power" asks for it: with squares 120 of 169 generators remain, and
-        -- cubes ran for more than 35 minutes (n = 3, seed 1)
+        -- Corollary 9: the 16 octics lie in J_A, K : B^infinity = J_A (radicalCertificate's
+        -- saturation; the power certificate does not apply: some generators of J_A are not in
+        -- rad K, because of components of the affine cone where a block vanishes), and the cover
+        -- of the paper's proof (every point of V_A is triangulated by B_1^12, B_2^12, B_1^13 or
+        -- B_2^13)
         if n == 3 and spec#?"corollary9" and spec#"corollary9" then (
             t3 := cpuTime();
-            c9 := certificateData radicalCertificate(A, Generators => "Sixteen",
-                MaxPower => (if spec#?"corollary9_max_power" then spec#"corollary9_max_power" else 1));
-            -- without a power that works nothing is decided: "certified" is then left out
-            if not c9#"certified" then c9 = new HashTable from select(pairs c9, kv -> kv#0 != "certified");
+            c9 := radicalCertificate(A, Generators => "Sixteen", Strategy => "Saturation");
             row#"corollary9" = merge(c9, new HashTable from {"cover" => triangulationCover A}, (a, b) -> b);
             row#"ms_corollary9" = ms(cpuTime() - t3));
         if n == 3 and spec#?"betti3" and spec#"betti3" then (

@@ -1,0 +1,126 @@
+"""Interpolation over ZZ/p (driver/modp.py, driver/interp.py): the linear algebra, the graded
+pieces against M2's exact Hilbert function and minimal generators, Example 14, bad input."""
+
+from __future__ import annotations
+
+import json
+from math import comb
+
+import numpy as np
+import pytest
+
+from driver import interp, modp
+from driver.interpjobs import cameras, run_interp_job
+from tests.m2helpers import m2_run
+
+P = 32003
+
+
+def low_rank(rng: np.random.Generator, r: int, c: int, k: int) -> np.ndarray:
+    return (rng.integers(0, P, (r, k)) @ rng.integers(0, P, (k, c))) % P
+
+
+@pytest.mark.parametrize("shape", [(40, 30, 7), (300, 200, 150), (130, 400, 129), (257, 260, 260)])
+def test_echelon_rank_and_kernel(shape):
+    r, c, k = shape
+    A = low_rank(np.random.default_rng(r), r, c, min(k, r, c))
+    E = modp.echelon(A, P, block=64)
+    assert E.rank == min(k, r, c) == modp.rank(A, P)
+    assert np.array_equal(E.rows[:, E.pivots], np.eye(E.rank, dtype=np.int64))
+    K = E.kernel()
+    assert K.shape == (c - E.rank, c) and not np.any(A @ K.T % P)
+    # the kernel vectors are independent (their free coordinates form an identity)
+    assert modp.rank(K, P) == K.shape[0]
+
+
+def test_modp_bad_prime():
+    for p in (1, 2, 9, 1 << 23):
+        with pytest.raises(ValueError, match="odd prime"):
+            modp.echelon(np.eye(3, dtype=np.int64), p)
+
+
+def test_exponents_and_veronese():
+    assert len(interp.exponents(3, 4)) == comb(6, 2) and len(interp.exponents(6, 3)) == comb(8, 5)
+    X = np.array([[2, 3, 5], [7, 1, 0]])
+    V = interp.veronese(X, 2, P)
+    assert [list(e) for e in interp.exponents(3, 2)][:3] == [[2, 0, 0], [1, 1, 0], [1, 0, 1]]
+    assert V[0].tolist() == [4, 6, 10, 9, 15, 25] and V[1].tolist() == [49, 7, 0, 1, 0, 0]
+    # the Khatri-Rao order: the last block varies fastest
+    E = interp.evaluation_matrix([X, X], (1, 1), P)
+    assert E[0].tolist() == [4, 6, 10, 6, 9, 15, 10, 15, 25]
+    assert interp.multidegrees(3, 2) == [(0, 0, 2), (0, 1, 1), (0, 2, 0), (1, 0, 1), (1, 1, 0), (2, 0, 0)]
+
+
+def test_sphere_pairs_are_at_distance_one():
+    X, Y = interp._sphere_pairs(50, np.random.default_rng(0), P)
+    q = Y[:, 3]
+    inv = np.array([pow(int(x), P - 2, P) for x in q])
+    diff = (Y[:, :3] * inv[:, None] - X[:, :3]) % P
+    assert np.all((diff * diff).sum(axis=1) % P == 1)
+
+
+@pytest.fixture(scope="module")
+def n2():
+    A, _ = cameras(2, 3, P)
+    return A, interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+
+
+DEGREES = [(1, 1, 0, 0), (0, 0, 1, 1), (1, 0, 1, 0), (1, 1, 1, 1), (2, 1, 2, 1), (2, 2, 1, 1), (2, 2, 2, 2)]
+
+
+def test_dimensions_agree_with_m2(n2):
+    """dim J_d by interpolation equals #monomials - hilbertFunction(d, R/J_A) from M2's elimination."""
+    _, I = n2
+    code = ("A = randomCameras(2, Seed => 3, CoefficientRing => kk); J = rigidMultiviewIdeal A; "
+            "print toString apply(" + str([list(d) for d in DEGREES]).replace("[", "{").replace("]", "}")
+            + ", d -> hilbertFunction(d, J))")
+    rc, out = m2_run("RigidMultiview", "kk = ZZ/32003", code)
+    assert rc == 0, out
+    hf = json.loads(out.strip().splitlines()[-1].replace("{", "[").replace("}", "]"))
+    assert [I.monomial_count(d) - h for d, h in zip(DEGREES, hf)] == [I.dim(d) for d in DEGREES]
+
+
+def test_generators_n2(n2):
+    """Proposition 1's degrees: one bilinear form per point, nine octics of degree (2,2,2,2),
+    nothing else up to total degree 4; reproducible from the seed."""
+    A, I = n2
+    counts, skipped = interp.generator_counts(I, 4)
+    assert counts == {(1, 1, 0, 0): 1, (0, 0, 1, 1): 1} and skipped == []
+    assert I.generators((2, 2, 2, 2)) == 9 and I.generators((2, 1, 2, 1)) == 0
+    again = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    assert np.array_equal(again.kernel((2, 1, 2, 1)), I.kernel((2, 1, 2, 1)))
+
+
+def test_example14_low_degrees():
+    """Sym_2(V_A): the seven generators (1,1) x 3, (3,0), (2,1), (1,2), (0,3) (total <= 3, which
+    M2's elimination confirms in the reproduction); the first new generator of the unlabeled
+    rigid variety, of degree (2,2); and the job's result."""
+    out = run_interp_job({"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": 1, "field": P, "max_total": 4})
+    assert out["sym2_degrees"] == {"11": 3, "03": 1, "12": 1, "21": 1, "30": 1} and out["sym2_gens"] == 7
+    assert out["new_degrees"] == {"22": 1} and out["skipped"] == [] and out["m2_version"]
+
+
+def test_bad_input(n2):
+    A, I = n2
+    with pytest.raises(ValueError, match="4 entries"):
+        I.dim((1, 1, 0))
+    with pytest.raises(ValueError, match="negative"):
+        I.generators((1, -1, 0, 0))
+    with pytest.raises(ValueError, match="too small for the sampling"):
+        interp.Interpolation(interp.rigid_sampler(A, 7), (3, 3, 3, 3), 7)
+    with pytest.raises(ValueError, match="not 3 x 4"):
+        interp.rigid_sampler([np.zeros((3, 3))], P)
+    with pytest.raises(ValueError, match="rank 3"):
+        interp.rigid_sampler([np.zeros((3, 4))], P)
+    with pytest.raises(ValueError, match="two cameras"):
+        interp.unlabeled_sampler(A + A[:1], P)
+    capped = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, max_entries=10_000)
+    with pytest.raises(interp.TooLarge, match=r"multidegree \[2, 2, 2, 2\] needs a 1316 x 1296"):
+        capped.dim((2, 2, 2, 2))
+    counts, skipped = interp.generator_counts(capped, 8, min_total=8)
+    assert skipped and all(s.rows * s.cols > 10_000 for s in skipped)
+    from driver.errors import DriverError
+    with pytest.raises(DriverError, match="unknown model"):
+        run_interp_job({"model": "labeled", "n": 2, "seed": 1, "field": P, "max_total": 2})
+    with pytest.raises(DriverError, match="n = 2 cameras"):
+        run_interp_job({"model": "unlabeled", "n": 3, "seed": 1, "field": P, "max_total": 2})
