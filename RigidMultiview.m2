@@ -25,7 +25,9 @@ export {
     "multidegreeClasses", "formatClasses", "radicalCertificate", "Generators", "MaxPower", "triangulationCover",
     "groebnerFanDegrees", "Symmetries",
     -- Section 4
-    "pointsRing", "multiPointIdeal", "coplanarDeterminants", "triangleConstraints", "unlabeledImage", "imageDimension"
+    "pointsRing", "multiPointIdeal", "coplanarDeterminants", "triangleConstraints", "unlabeledImage", "imageDimension",
+    -- interpolation, one multidegree at a time
+    "rigidGeneratorCount", "fullSupportClasses", "Margin"
     }
 
 load "./RigidMultiview/cameras.m2"
@@ -34,6 +36,7 @@ load "./RigidMultiview/rigid.m2"
 load "./RigidMultiview/generators.m2"
 load "./RigidMultiview/constraints.m2"
 load "./RigidMultiview/fan.m2"
+load "./RigidMultiview/interpolation.m2"
 
 beginDocumentation()
 load "./RigidMultiview/docs.m2"

@@ -55,6 +55,8 @@ Subnodes
   triangleConstraints
   imageDimension
   unlabeledImage
+  rigidGeneratorCount
+  fullSupportClasses
 ///
 
 doc ///
@@ -865,4 +867,88 @@ Description
     R = rigidRing(2, CoefficientRing => ZZ/32003);
     K = unlabeledImage ideal(R_0 - R_6, R_1 - R_7, R_2 - R_8, R_3 - R_9, R_4 - R_10, R_5 - R_11);
     tally degrees K
+///
+
+doc ///
+Key
+  rigidGeneratorCount
+  (rigidGeneratorCount, List, List)
+  [rigidGeneratorCount, Margin]
+  [rigidGeneratorCount, Seed]
+  Margin
+Headline
+  the minimal generators of J_A in one multidegree, by interpolation (no elimination)
+Usage
+  rigidGeneratorCount(A, d)
+Inputs
+  A:List
+    cameras over a prime field {\tt ZZ/p}, $p \geq 1009$
+  d:List
+    a multidegree in $\mathbb{N}^{2n}$, in the order $(u_1, \dots, u_n, v_1, \dots, v_n)$
+  Margin => ZZ
+    how many sampled points beyond the number of monomials
+  Seed => ZZ
+    if given, @TO setRandomSeed@ is called with it first
+Outputs
+  :HashTable
+    {\tt "dim"}: $\dim (J_A)_d$; {\tt "generators"}: the number of minimal generators of $J_A$ in
+    degree $d$; {\tt "monomials"}: the number of monomials of degree $d$
+Description
+  Text
+    The degree-$d$ part of $J_A$ is the kernel of the values of the monomials of degree $d$ at
+    points of $V(J_A)$: random world points $X$ and $Y = X + w$ with $w$ on the unit sphere
+    (through its rational parametrization, so no square roots are needed), imaged by the
+    cameras.  With as many points as monomials plus {\tt Margin}, the rank is the true one with
+    high probability; this is evidence over {\tt ZZ/p}, not a proof.  The minimal generators
+    in degree $d$ are $\dim (J_A)_d - \dim (R_1 J_A)_d$, with $(R_1 J_A)_d$ spanned by the
+    variables times the pieces one degree below.  Nothing is eliminated, so this reaches
+    multidegrees of $J_A$ for more cameras than @TO rigidMultiviewIdeal@; the values are
+    computed with ring maps (about 20 ms per point for 6561 monomials), and the driver's numpy
+    version ({\tt driver/interp.py}) does large pieces and sweeps.
+
+    Two cameras: the bilinear form in degree $(1,1,0,0)$ and the nine octics of Corollary 2:
+  Example
+    A = randomCameras(2, Seed => 3, CoefficientRing => ZZ/32003);
+    rigidGeneratorCount(A, {1,1,0,0}, Seed => 1)
+    rigidGeneratorCount(A, {2,1,2,1}, Seed => 1)
+  Text
+    Three cameras: the trilinear form, and the sextic of degree $(1,1,1,1,1,1)$ (Proposition 3):
+  Example
+    A = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
+    rigidGeneratorCount(A, {1,1,1,0,0,0}, Seed => 1)
+    rigidGeneratorCount(A, {1,1,1,1,1,1}, Seed => 1)
+SeeAlso
+  fullSupportClasses
+  rigidMultiviewIdeal
+///
+
+doc ///
+Key
+  fullSupportClasses
+  (fullSupportClasses, ZZ, ZZ)
+Headline
+  the multidegrees that involve every camera, up to symmetry
+Usage
+  fullSupportClasses(n, t)
+Inputs
+  n:ZZ
+    the number of cameras
+  t:ZZ
+    the total degree
+Outputs
+  :List
+    of pairs (representative, orbit size): the multidegrees $(a_1..a_n | b_1..b_n)$ of total
+    degree $t$ with $a_i + b_i > 0$ for every camera, up to relabelling the cameras and swapping
+    $u$ and $v$; the representative is the largest member of its orbit
+Description
+  Text
+    A multidegree that does not involve camera $i$ only involves the other cameras, and there
+    $J_A$ agrees with the rigid multiview ideal of the other cameras (forgetting camera $i$
+    projects the rigid multiview variety onto theirs).  So only these multidegrees are new for
+    $n$ cameras; for generic cameras the counts are constant on the orbits.
+  Example
+    fullSupportClasses(3, 3)
+    apply(5 .. 8, t -> #fullSupportClasses(5, t))
+SeeAlso
+  rigidGeneratorCount
 ///

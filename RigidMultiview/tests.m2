@@ -249,3 +249,28 @@ A2 = randomCameras(2, Seed => 1, CoefficientRing => ZZ/32003);
 assert not triangulationCover(A2, Rows => toList apply(1..6, i -> (1,2,i)));
 assert(try (triangulationCover(A, Rows => {(1,1,1)}); false) else true);
 ///
+
+-- interpolation: dimensions and generator counts of graded pieces (n = 2: the bilinear form,
+-- no relation between u_1 and v_1, nothing new in degree (2,1,2,1)); the class enumeration
+-- (orbit sizes add up to the number of multidegrees involving every camera); bad input
+TEST ///
+A = randomCameras(2, Seed => 3, CoefficientRing => ZZ/32003);
+c = rigidGeneratorCount(A, {1,1,0,0}, Seed => 1);
+assert(c#"dim" == 1 and c#"generators" == 1 and c#"monomials" == 9);
+assert((rigidGeneratorCount(A, {1,0,1,0}, Seed => 1))#"dim" == 0);
+c = rigidGeneratorCount(A, {2,1,2,1}, Seed => 1);
+assert(c#"dim" == 99 and c#"generators" == 0);
+-- the dimension is the codimension of the degree-d part of R/J_A, as elimination gives it
+J = rigidMultiviewIdeal A;
+assert(c#"dim" == c#"monomials" - hilbertFunction({2,1,2,1}, J));
+C = fullSupportClasses(3, 3);
+assert(C === {({1,1,1,0,0,0}, 2), ({1,1,0,0,0,1}, 6)});
+assert(sum(fullSupportClasses(3, 5), last) == #select(compositions(6, 5), d -> all(3, i -> d#i + d#(3 + i) > 0)));
+fails = f -> try (f(); false) else true;
+assert fails(() -> rigidGeneratorCount(A, {1,1,0}));
+assert fails(() -> rigidGeneratorCount(A, {1,-1,0,0}));
+assert fails(() -> rigidGeneratorCount(A, {1,1,0,0}, Margin => 0));
+assert fails(() -> rigidGeneratorCount(randomCameras(2, Seed => 1), {1,1,0,0}));
+assert fails(() -> rigidGeneratorCount(randomCameras(2, Seed => 1, CoefficientRing => ZZ/101), {1,1,0,0}));
+assert fails(() -> fullSupportClasses(0, 2));
+///

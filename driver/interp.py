@@ -88,6 +88,7 @@ class Interpolation:
     margin: int = 20
     max_entries: int = 60_000_000
     _kernels: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
+    _leading: dict[tuple[int, ...], set[tuple[int, ...]]] = field(default_factory=dict, repr=False)
     _pool: list[np.ndarray] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
@@ -119,17 +120,36 @@ class Interpolation:
         assert self._pool is not None
         return [a[:count] for a in self._pool]
 
+    def monomials(self, d: Sequence[int]) -> list[tuple[int, ...]]:
+        """The exponent vectors (all variables, block after block) of the columns of E_d."""
+        return [sum(c, ()) for c in itertools.product(*(exponents(s, k) for s, k in zip(self.block_sizes, d)))]
+
     def kernel(self, d: Sequence[int]) -> np.ndarray:
-        """A basis of J_d: rows of coefficients over the monomials of degree d."""
+        """A basis of J_d: rows of coefficients over the monomials of degree d.  The elimination
+        runs with the columns in increasing lex order, so that the free columns are the leading
+        monomials of J_d (``leading``): a kernel vector of the reduced echelon form is nonzero
+        only at its free column and at pivots to the left of it."""
         d = self._check_degree(d)
         if d not in self._kernels:
             m = self.monomial_count(d)
             count = m + self.margin
             if count * m > self.max_entries:
                 raise TooLarge(d, count, m)
+            mons = self.monomials(d)
+            order = np.array(sorted(range(m), key=mons.__getitem__), dtype=np.int64)
             E = evaluation_matrix(self.points(count), d, self.p)
-            self._kernels[d] = modp.echelon(E, self.p).kernel()
+            Kp = modp.echelon(E[:, order], self.p).kernel()
+            K = np.zeros_like(Kp)
+            K[:, order] = Kp
+            self._kernels[d] = K
+            self._leading[d] = {mons[order[int(np.flatnonzero(row)[-1])]] for row in Kp}
         return self._kernels[d]
+
+    def leading(self, d: Sequence[int]) -> set[tuple[int, ...]]:
+        """The leading monomials of J_d in the lex order (exponent vectors over all variables)."""
+        d = self._check_degree(d)
+        self.kernel(d)
+        return self._leading[d]
 
     def dim(self, d: Sequence[int]) -> int:
         """dim J_d."""
@@ -168,6 +188,18 @@ class Interpolation:
         top = self.dim(d)
         if top == 0:
             return 0
+        # Shortcut: the leading monomials x * LM(f) of the rows are leading monomials of (R_1 J)_d,
+        # so dim (R_1 J)_d >= their number; when that number is dim J_d there is no generator.
+        leads: set[tuple[int, ...]] = set(modulo.leading(d)) if modulo is not None else set()
+        offsets = np.cumsum((0,) + self.block_sizes)
+        for b in range(len(d)):
+            if d[b] > 0:
+                below = tuple(x - (i == b) for i, x in enumerate(d))
+                for lm in self.leading(below):
+                    for j in range(offsets[b], offsets[b + 1]):
+                        leads.add(lm[:j] + (lm[j] + 1,) + lm[j + 1:])
+        if len(leads) == top:
+            return 0
         parts = [self._shifted(d, b) for b in range(len(d)) if d[b] > 0]
         if modulo is not None:
             parts.append(modulo.kernel(d))
@@ -190,6 +222,28 @@ def multidegrees(k: int, total: int) -> list[tuple[int, ...]]:
     """All multidegrees in N^k of total degree ``total``."""
     return [tuple(b - a - 1 for a, b in zip((-1,) + c, c + (total + k - 1,)))
             for c in itertools.combinations(range(total + k - 1), k - 1)]
+
+
+def support_classes(n: int, total: int) -> list[tuple[tuple[int, ...], int]]:
+    """Multidegrees (a_1..a_n | b_1..b_n) of total degree ``total`` that involve every camera
+    (a_i + b_i > 0), up to permuting the cameras and swapping u and v: (representative, orbit
+    size), the representative the lexicographically largest member.
+
+    Why these suffice: a multidegree not involving camera i only involves the variables of the
+    other cameras, and J_A restricted to them is J of the other cameras (the projection of the
+    rigid multiview variety forgetting camera i is the rigid multiview variety of the others), so
+    its generators are those of fewer cameras.  For generic cameras the counts are constant on
+    the orbits of S_n (relabelling cameras) x Z/2 (swapping X and Y, which fixes the constraint),
+    so one representative per orbit is computed."""
+    reps: dict[tuple[int, ...], int] = {}
+    for d in multidegrees(2 * n, total):
+        a, b = d[:n], d[n:]
+        if any(a[i] + b[i] == 0 for i in range(n)):
+            continue
+        rep = max(tuple(x[i] for i in perm) + tuple(y[i] for i in perm)
+                  for perm in itertools.permutations(range(n)) for x, y in ((a, b), (b, a)))
+        reps[rep] = reps.get(rep, 0) + 1
+    return sorted(reps.items(), reverse=True)
 
 
 # -- samplers -------------------------------------------------------------------------------

@@ -5,6 +5,11 @@ Example 14 for the cameras randomCameras(2, Seed => s) over ZZ/p: the minimal ge
 Sym_2(V_A) and the generators of the unlabeled rigid multiview variety beyond them, per bidegree
 in (a, b) up to total degree t.  ``"model": "rigid"``: the minimal generators of J_A per
 multidegree in Z^(2n) up to total degree t (the validation of the method against ``mingens``).
+``"model": "table2"``: Table 2's row for n cameras up to total degree t through the classes of
+multidegrees that involve every camera (``support_classes``): for k = 2..n cameras (the first k
+of the n), the generators of each class representative times its orbit size give nu_k(t), the
+generators of total degree t that involve exactly k given cameras, and the row is
+sum_k binomial(n, k) nu_k(t) (generic cameras: every k-subset behaves like the first k).
 The cameras come from M2 (driver/m2/cameras.m2), so that every job sees the cameras of the
 elimination jobs with the same seed.
 """
@@ -17,9 +22,9 @@ from typing import Any
 import numpy as np
 
 from .errors import DriverError
-from .interp import Interpolation, TooLarge, generator_counts, rigid_sampler, unlabeled_sampler
+from .interp import Interpolation, TooLarge, generator_counts, rigid_sampler, support_classes, unlabeled_sampler
 
-MODELS = ("unlabeled", "rigid")
+MODELS = ("unlabeled", "rigid", "table2")
 
 
 def cameras(n: int, seed: int, field: int) -> tuple[list[np.ndarray], str]:
@@ -67,6 +72,8 @@ def run_interp_job(spec: dict[str, Any]) -> dict[str, Any]:
         new, skip = generator_counts(rigid, top, modulo=sym2)
         out.update({"sym2_gens": sum(s2.values()), "sym2_degrees": _tally(s2),
                     "new_gens": sum(new.values()), "new_degrees": _tally(new), "skipped": _skipped(skip2 + skip)})
+    elif model == "table2":
+        out.update(_table2(A, field, seed, top))
     else:
         J = Interpolation(rigid_sampler(A, field), (3,) * (2 * n), field, seed=seed)
         c, skip = generator_counts(J, top)
@@ -74,3 +81,31 @@ def run_interp_job(spec: dict[str, Any]) -> dict[str, Any]:
                     "skipped": _skipped(skip)})
     out["interp_seconds"] = round(time.monotonic() - t0, 2)
     return out
+
+
+def _table2(A: list[np.ndarray], field: int, seed: int, top: int) -> dict[str, Any]:
+    from math import comb
+    n = len(A)
+    nu: dict[str, dict[str, int]] = {}
+    classes: list[dict[str, Any]] = []
+    skipped: list[TooLarge] = []
+    for k in range(2, n + 1):
+        J = Interpolation(rigid_sampler(A[:k], field), (3,) * (2 * k), field, seed=seed)
+        nu[str(k)] = {}
+        for t in range(2, top + 1):
+            total = 0
+            for rep, orbit in support_classes(k, t):
+                try:
+                    g = J.generators(rep)
+                except TooLarge as exc:
+                    skipped.append(exc)
+                    continue
+                total += g * orbit
+                if g:
+                    classes.append({"cameras": k, "class": _key(rep), "count": g, "orbit": orbit})
+            if total:
+                nu[str(k)][str(t)] = total
+    by_total = {str(t): sum(comb(n, int(k)) * v.get(str(t), 0) for k, v in nu.items()) for t in range(2, top + 1)}
+    by_total = {t: c for t, c in by_total.items() if c}
+    return {"by_total_degree": by_total, "num_gens": sum(by_total.values()), "nu": nu, "classes": classes,
+            "skipped": _skipped(skipped)}

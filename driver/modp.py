@@ -4,10 +4,11 @@ Why by hand: python-flint's ``nmod_mat`` computes a 6561 x 6561 rank in about 30
 moving the matrix in and out of it (Python lists of ints) costs another 12 s and 8 s;
 M2's FFPACK rank is as fast, but building the evaluation matrices in M2 took minutes
 (interpreted loops).  numpy has no modular elimination.  This is the blocked right-looking
-elimination of the textbooks with exact float64 products: entries are kept in [0, p), a
-panel of ``block`` columns is eliminated unblocked, and the trailing columns are updated by
-one matrix product, exact while ``block * (p - 1)**2 < 2**53`` (p < 2**22 for the default
-block of 128; measured here: 3136 x 3136 in 7 s, block 256 took 15 s).
+elimination of the textbooks with exact float64 products: entries are kept in [0, p); each
+panel of ``block`` columns is factored recursively (pivots of the left half, the right half
+reduced by one product, then its pivots), the pivot block is inverted through Schur
+complements, and the trailing columns are updated by one matrix product.  Products are exact
+while ``block * (p - 1)**2 < 2**53`` (p < 2**22 for the default block of 256).
 """
 
 from __future__ import annotations
@@ -54,7 +55,9 @@ class Echelon:
 
 
 def _unblocked_pivots(P: np.ndarray, p: int) -> tuple[list[int], list[int]]:
-    """Greedy pivots (rows, columns) of a small matrix by Gaussian elimination on a copy."""
+    """Greedy pivots (rows, columns) of a small matrix by Gaussian elimination on a copy.  In
+    the order found, the pivot submatrix has nonzero leading principal minors (they are
+    products of the pivots), which _inverse relies on."""
     P = P.copy()
     rows: list[int] = []
     cols: list[int] = []
@@ -75,51 +78,57 @@ def _unblocked_pivots(P: np.ndarray, p: int) -> tuple[list[int], list[int]]:
 
 
 def _panel_pivots(panel: np.ndarray, p: int) -> tuple[list[int], list[int]]:
-    """Pivots (rows, columns) of a tall panel: eliminate a few candidate rows at a time (those
-    with a nonzero residual in a column without pivot), then reduce the whole panel by them
-    with one product.  For a dense panel one round finds all pivots, so the unblocked work is
-    (2 block) x block instead of rows x block."""
-    R = panel.copy()
-    width = R.shape[1]
-    rows: list[int] = []
-    cols: list[int] = []
-    alive = np.ones(R.shape[0], dtype=bool)
-    while len(cols) < width:
-        free = np.setdiff1d(np.arange(width), cols)
-        cand = np.flatnonzero(alive & np.any(R[:, free] != 0, axis=1))[: 2 * width]
-        if len(cand) == 0:
-            break
-        r_loc, c_loc = _unblocked_pivots(R[np.ix_(cand, free)], p)
-        new_rows = [int(cand[r]) for r in r_loc]
-        new_cols = [int(free[c]) for c in c_loc]
-        W = _solve_small(R[np.ix_(new_rows, new_cols)], R[new_rows], p)
-        alive[new_rows] = False
-        rest = np.flatnonzero(alive)
-        R[rest] = np.mod(R[rest] - R[np.ix_(rest, new_cols)] @ W, p)
-        rows.extend(new_rows)
-        cols.extend(new_cols)
-    return rows, cols
+    """Greedy pivots (rows, columns) of a tall panel, recursively (as in recursive LU): the
+    pivots of the left half, the right half reduced by them with one product, then the pivots
+    of the reduced right half; unblocked below 16 columns.  The pivot submatrix, in the order
+    found, has nonzero leading principal minors (its Schur complements are the reduced halves)."""
+    w = panel.shape[1]
+    if w <= 16:
+        return _unblocked_pivots(panel, p)
+    h = w // 2
+    rows_l, cols_l = _panel_pivots(panel[:, :h], p)
+    right = panel[:, h:].copy()
+    if rows_l:
+        W = _solve_small(panel[np.ix_(rows_l, cols_l)], panel[rows_l][:, h:], p)
+        others = np.setdiff1d(np.arange(panel.shape[0]), rows_l)
+        right[others] = np.mod(right[others] - panel[np.ix_(others, cols_l)] @ W, p)
+        right[rows_l] = 0.0
+    rows_r, cols_r = _panel_pivots(right, p)
+    return rows_l + rows_r, cols_l + [h + c for c in cols_r]
+
+
+def _inverse(S: np.ndarray, p: int) -> np.ndarray:
+    """S^-1 mod p for a k x k S whose leading principal minors are nonzero (pivots in the order
+    found): block inversion through the Schur complement, so the work is matrix products;
+    Gauss-Jordan without row exchanges below 16 x 16."""
+    k = S.shape[0]
+    if k <= 16:
+        M = np.concatenate([S, np.eye(k)], axis=1)
+        for c in range(k):
+            M[c] = np.mod(M[c] * pow(int(M[c, c]), p - 2, p), p)
+            col = M[:, c].copy()
+            col[c] = 0.0
+            M -= np.outer(col, M[c])
+            np.mod(M, p, out=M)
+        return M[:, k:]
+    h = k // 2
+    A, B, C, D = S[:h, :h], S[:h, h:], S[h:, :h], S[h:, h:]
+    Ai = _inverse(A, p)
+    CAi = np.mod(C @ Ai, p)
+    AiB = np.mod(Ai @ B, p)
+    Xi = _inverse(np.mod(D - CAi @ B, p), p)
+    AiBXi = np.mod(AiB @ Xi, p)
+    top = np.concatenate([np.mod(Ai + AiBXi @ CAi, p), np.mod(-AiBXi, p)], axis=1)
+    bottom = np.concatenate([np.mod(-(Xi @ CAi), p), Xi], axis=1)
+    return np.concatenate([top, bottom], axis=0)
 
 
 def _solve_small(S: np.ndarray, B: np.ndarray, p: int) -> np.ndarray:
-    """S^-1 B mod p for an invertible k x k S (k <= block): Gauss-Jordan on [S | I], then one
-    product."""
-    k = S.shape[0]
-    M = np.concatenate([S, np.eye(k)], axis=1)
-    for c in range(k):
-        r = c + int(np.flatnonzero(M[c:, c] != 0)[0])
-        if r != c:
-            M[[c, r]] = M[[r, c]]
-        M[c] = np.mod(M[c] * pow(int(M[c, c]), p - 2, p), p)
-        col = M[:, c].copy()
-        col[c] = 0
-        nz = np.flatnonzero(col)
-        if len(nz):
-            M[nz] = np.mod(M[nz] - np.outer(col[nz], M[c]), p)
-    return np.mod(M[:, k:] @ B, p)
+    """S^-1 B mod p for the pivot submatrix S (rows and columns in the order found)."""
+    return np.mod(_inverse(S, p) @ B, p)
 
 
-def echelon(A: np.ndarray, p: int, block: int = 128) -> Echelon:
+def echelon(A: np.ndarray, p: int, block: int = 256) -> Echelon:
     """The reduced row echelon form of an integer matrix modulo the prime p."""
     _check_prime(p)
     if block * (p - 1) ** 2 >= 1 << 53:

@@ -52,12 +52,13 @@ FEL_SPECS: dict[str, dict[str, Any]] = {
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
               "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
-              "example14_interp": 6,
+              "example14_interp": 6, "table2_interp": {"3": [1]},
               "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
              "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)),
              "example14_seeds": list(range(1, 51)), "example14_interp": 6,
+             "table2_interp": {"3": [1, 2, 3], "4": [1, 2, 3], "5": [1, 2, 3]},
              "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
 }
 
@@ -112,6 +113,11 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
         for seed in cfg.get("example14_seeds", [1]):
             specs.append({"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": seed, "field": field,
                           "max_total": cfg["example14_interp"]})
+    # Table 2 by interpolation, total degree <= 8 (no elimination; driver/interpjobs.py)
+    for nk, seeds in cfg.get("table2_interp", {}).items():
+        for seed in seeds:
+            specs.append({"kind": "rm_interp", "model": "table2", "n": int(nk), "seed": seed, "field": field,
+                          "max_total": 8})
     return specs
 
 
@@ -161,6 +167,8 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
         if spec["kind"] == "rm":
             computed.setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
             seeds.add(spec["seed"])
+        elif spec["kind"] == "rm_interp" and spec["model"] == "table2":
+            computed.setdefault("interp", {}).setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
         elif spec["kind"] == "rm_interp":
             computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {})["example14_interp"] = rec.result
         else:
@@ -172,7 +180,10 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
     """For a place like "n2/17/...", the command that recomputes that run alone."""
     by_place = {f"n{s['n']}/{s['seed']}": s for s in specs if s["kind"] == "rm"}
     by_place.update({f"section4/{s['seed']}": s for s in specs if s["kind"] == "rm_section4"})
-    by_place.update({f"section4/{s['seed']}/example14_interp": s for s in specs if s["kind"] == "rm_interp"})
+    by_place.update({f"section4/{s['seed']}/example14_interp": s for s in specs
+                     if s["kind"] == "rm_interp" and s["model"] == "unlabeled"})
+    by_place.update({f"interp/n{s['n']}/{s['seed']}": s for s in specs
+                     if s["kind"] == "rm_interp" and s["model"] == "table2"})
 
     def command_for(where: str) -> str | None:
         parts = where.split("/")
