@@ -52,12 +52,13 @@ FEL_SPECS: dict[str, dict[str, Any]] = {
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
               "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
-              "example14_interp": 6, "table2_interp": {"3": [1]},
+              "example14_interp": {"max_total": 6, "seeds": [1]}, "table2_interp": {"3": [1]},
               "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
              "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)),
-             "example14_seeds": list(range(1, 51)), "example14_interp": 6,
+             "example14_seeds": list(range(1, 51)),
+             "example14_interp": {"max_total": 6, "seeds": list(range(1, 51))},
              "table2_interp": {"3": [1, 2, 3], "4": [1, 2, 3], "5": [1, 2, 3]},
              "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
 }
@@ -109,10 +110,11 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
             specs.append({"kind": "rm_section4", "seed": seed, "field": field, "parts": e14})
     # Example 14's unlabeled rigid multiview variety by interpolation (driver/interp.py): the
     # elimination (part "example14_rigid") had not finished after 15 minutes
-    if cfg.get("example14_interp"):
-        for seed in cfg.get("example14_seeds", [1]):
+    e14i = cfg.get("example14_interp")
+    if e14i:
+        for seed in e14i["seeds"]:
             specs.append({"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": seed, "field": field,
-                          "max_total": cfg["example14_interp"]})
+                          "max_total": e14i["max_total"]})
     # Table 2 by interpolation, total degree <= 8 (no elimination; driver/interpjobs.py)
     for nk, seeds in cfg.get("table2_interp", {}).items():
         for seed in seeds:
