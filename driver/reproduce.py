@@ -246,6 +246,9 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
     if paper == "rm":
         append_betti_tables(out_dir / "rm-results.md", computed)
         append_conjecture6(out_dir / "rm-table2.md", computed)
+    if paper == "fel":
+        from .figures import append_figures, write_figures
+        append_figures(out_dir / "dv-solver.md", write_figures(computed, out_dir))
     write_summary(out_dir, paper, summary, prov, failed)
     return summary
 
