@@ -333,8 +333,11 @@ Inputs
   A:List
     $n \geq 2$ cameras in general position, over {\tt QQ} or {\tt ZZ/p}
   Strategy => String
-    {\tt "Sparse"} (default: the paper's speed-up with the normal form $A'_i = M_iA_iN$) or
-    {\tt "Eliminate"} (the paper's Listing 1 with the cameras as given)
+    {\tt "TwoStage"} (default): the normal form, eliminating $X$ and then $Y$, with one saturation
+    per focal point inside the affine chart ($n \geq 4$), which makes the result exact (the
+    argument is in the source, {\tt RigidMultiview/rigid.m2}); {\tt "Sparse"}: the paper's speed-up
+    with the normal form $A'_i = M_iA_iN$, eliminating $X$ and $Y$ together; {\tt "Eliminate"}:
+    the paper's Listing 1 with the cameras as given
   Constraint => RingElement
     an irreducible bihomogeneous $Q(X,Y)$ in any ring with eight variables: the first four are
     the coordinates of $X$, the last four those of $Y$ (Theorem 10); default the distance (4)
@@ -358,12 +361,15 @@ Description
     The world points are put in the affine chart $X_3 = Y_3 = 1$; the graph of the rigid multiview
     map is cut out by the $2\times 2$ minors of $[A_iX\ u_i]$, $[A_iY\ v_i]$ and $Q(X,Y)$, and the world
     coordinates are eliminated.  With the sparse normal form the elimination runs for $(A', Q')$,
-    $Q'(X,Y) = Q(NX, NY)$, and the result is mapped back by $u'_i = M_iu_i$.
+    $Q'(X,Y) = Q(NX, NY)$, and the result is mapped back by $u'_i = M_iu_i$.  The default
+    eliminates $X$ first (the minors for $X$ and $Q'$ only) and then $Y$: three times faster for
+    $n = 3$, and $n = 4$ in under a minute instead of two.
   Example
     A = randomCameras(2, Seed => 3, CoefficientRing => ZZ/32003);
     J = rigidMultiviewIdeal A;
     tally degrees J
     J == rigidMultiviewIdeal(A, Strategy => "Eliminate")
+    J == rigidMultiviewIdeal(A, Strategy => "Sparse")
   Text
     Any irreducible bihomogeneous constraint works (Theorem 10), e.g. that $Y$ lies on the plane
     through $X$ with normal $(1,2,3)$ in affine coordinates:

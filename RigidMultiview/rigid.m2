@@ -15,6 +15,22 @@
 -- Q'(X',Y') = Q(N X', N Y') and the images are u'_i = M_i u_i.  J' is computed for (A', Q')
 -- and mapped back by u'_i -> M_i u_i (a graded automorphism, so minimal generators stay
 -- minimal).  "Eliminate": the same elimination with A and Q as given (the baseline).
+--
+-- "TwoStage" (default): the sparse normal form, eliminating X and Y one after the other:
+--   K1 = (G_X + Q') cap k[Y, u],   J2 = (K1 + G_Y) cap k[u, v],
+-- with G_X, G_Y the minors for X and for Y.  Always J2 is contained in J_A.  Why they agree up to
+-- a saturation: with C = k[Y,u]/K1, D = k[X,Y,u]/(G_X + Q') and T = k[Y,v]/G_Y, the quotients by
+-- L = K1 + G_Y and by the whole graph ideal are C (x) T and D (x) T over k[Y], and C -> D is
+-- injective.  T is flat over k[Y] except where some A'_i Y~ = 0, i.e. at the focal points inside
+-- the chart Y_3 = 1 (there the fibre jumps from a point to a P^2); so the kernel of
+-- C (x) T -> D (x) T, which is (graph ideal cap k[Y,u,v]) / L, is killed by a power of the
+-- product of their maximal ideals m_j.  In normal form A'_1 Y~ = (Y_1, Y_2, 1), so for a linear
+-- form l_j vanishing at A'_1 f_j, l_j(v_1) = v_12 l_j(A'_1 Y~) modulo G_Y with l_j(A'_1 Y~) in
+-- m_j; hence (prod_j l_j)^N J_A lies in J2, and J_A = J2 : (prod_j l_j)^infinity (the
+-- saturation lies in J_A, which is prime and contains no such product).  For n <= 3 no focal
+-- point lies in the chart (they are coordinate points with X_3 = 0) and J_A = J2; for n >= 4
+-- one saturation by a linear form of v_1 per focal point f_4, f_5, ... .  Measured: n = 3 in
+-- 1.1 s instead of 3.5 s, n = 4 in about 40 s (+ 18 s for the saturation) instead of 125 s.
 
 distanceRing = memoize (kk -> (x := local X; y := local Y; kk(monoid[x_0 .. x_3, y_0 .. y_3])))
 
@@ -86,10 +102,10 @@ changeImageCoordinates = (F, Ms) -> (
                     if c == b then flatten entries(Ms#b * transpose matrix{blockVars#b}) else blockVars#c))) G,
         F, select(#Ms, b -> Ms#b != 1)))
 
-rigidStrategies = {"Sparse", "Eliminate"}
+rigidStrategies = {"TwoStage", "Sparse", "Eliminate"}
 rigidCache = new MutableHashTable
 
-rigidMultiviewIdeal = method(Options => {Strategy => "Sparse", Constraint => null, CoefficientRing => null,
+rigidMultiviewIdeal = method(Options => {Strategy => "TwoStage", Constraint => null, CoefficientRing => null,
         GroebnerStrategy => null, ImageCoordinates => "Original", Verbose => false})
 rigidMultiviewIdeal List := Ideal => o -> A -> (
     fn := "rigidMultiviewIdeal";
@@ -97,7 +113,7 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     if not member(o.ImageCoordinates, {"Original", "Normalized"}) then
         error(fn | ": unknown ImageCoordinates " | toString o.ImageCoordinates | "; expected \"Original\" or \"Normalized\"");
     if not member(o.Strategy, rigidStrategies) then
-        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"Sparse\" or \"Eliminate\"");
+        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"TwoStage\", \"Sparse\" or \"Eliminate\"");
     kk := if o.CoefficientRing === null then ring first A else o.CoefficientRing;
     if not (kk === QQ or isFinitePrimeField kk) then
         error(fn | ": expected CoefficientRing QQ or ZZ/p, got " | toString kk);
@@ -107,7 +123,8 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     key := (A, Q, o.Strategy, o.GroebnerStrategy);
     t0 := cpuTime();
     say := msg -> if o.Verbose then stderr << "-- rigidMultiviewIdeal: " << msg << " (" << cpuTime() - t0 << " s)" << endl;
-    if not rigidCache#?key then rigidCache#key = normalizedRigidIdeal(A, Q, o.Strategy, o.GroebnerStrategy, say);
+    if not rigidCache#?key then rigidCache#key = (if o.Strategy == "TwoStage" then twoStageRigidIdeal
+        else normalizedRigidIdeal)(A, Q, o.Strategy, o.GroebnerStrategy, say);
     (Jp, M) := rigidCache#key;
     if o.ImageCoordinates == "Normalized" then return Jp;
     -- back to the original image coordinates: u'_i = M_i u_i
@@ -139,3 +156,41 @@ normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     Jp := trim ideal E;
     say("minimal generators: " | toString numgens Jp);
     (Jp, M))
+
+-- "TwoStage": X, then Y (see the comment at the top for why the saturation makes it exact)
+twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
+    kk := ring first A;
+    n := #A;
+    (N, M, Ap) := sparseNormalForm A;
+    R := rigidRing(n, CoefficientRing => kk);
+    (U, V) := pointMatrices R;
+    gbOf := I -> if gbStrategy === null then gens gb I else groebnerBasis(I, Strategy => gbStrategy);
+    x := local x; y := local y;
+    -- stage 1: k[x, y, u], eliminate x
+    S1 := kk(monoid[x_0 .. x_2, y_0 .. y_2, take(gens R, 3 * n), MonomialOrder => Eliminate 3]);
+    X := matrix{{S1_0}, {S1_1}, {S1_2}, {1_S1}}; Y1 := matrix{{S1_3}, {S1_4}, {S1_5}, {1_S1}};
+    toS1 := map(S1, R, drop(gens S1, 6) | toList(3 * n : 0_S1));
+    I1 := sum(n, i -> minors(2, sub(Ap#i, S1) * X | toS1 U_{i}))
+        + ideal (map(S1, ring Q, flatten entries(sub(N, S1) * X) | flatten entries(sub(N, S1) * Y1))) Q;
+    K1 := selectInSubring(1, gbOf I1);
+    say("stage 1 (X eliminated): " | toString numcols K1 | " elements");
+    -- stage 2: k[y, u, v], eliminate y
+    S2 := kk(monoid[y_0 .. y_2, gens R, MonomialOrder => Eliminate 3]);
+    Y := matrix{{S2_0}, {S2_1}, {S2_2}, {1_S2}};
+    toS2 := map(S2, R, drop(gens S2, 3));
+    I2 := ideal (map(S2, S1, toList(3 : 0_S2) | take(gens S2, 3 + 3 * n))) K1
+        + sum(n, i -> minors(2, sub(Ap#i, S2) * Y | toS2 V_{i}));
+    J2 := trim ideal (map(R, S2, toList(3 : 0_R) | gens R)) selectInSubring(1, gbOf I2);
+    say("stage 2 (Y eliminated): " | toString numgens J2 | " generators");
+    -- the focal points in the chart Y_3 = 1 (normal form: columns of N^-1 f_j), each with a linear
+    -- form of v_1 vanishing at A'_1 f_j
+    Ninv := inverse N;
+    for f in apply(A, focalPoint) do (
+        fp := Ninv * f;
+        if fp_(3, 0) == 0 then continue;
+        e := Ap#0 * fp;
+        l := if e_(0, 0) != 0 or e_(1, 0) != 0 then e_(1, 0) * R_(3 * n) - e_(0, 0) * R_(3 * n + 1)
+            else R_(3 * n);
+        J2 = saturate(J2, l);
+        say "saturated by a linear form of v_1 (a focal point in the chart)");
+    (trim J2, M))

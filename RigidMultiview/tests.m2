@@ -274,3 +274,17 @@ assert fails(() -> rigidGeneratorCount(randomCameras(2, Seed => 1), {1,1,0,0}));
 assert fails(() -> rigidGeneratorCount(randomCameras(2, Seed => 1, CoefficientRing => ZZ/101), {1,1,0,0}));
 assert fails(() -> fullSupportClasses(0, 2));
 ///
+
+-- the default two-stage elimination agrees with the one-stage one (n = 3, no focal point in the
+-- chart) and with the cameras as given (n = 2, also for another constraint, Theorem 10)
+TEST ///
+kk = ZZ/32003;
+A = randomCameras(3, Seed => 2, CoefficientRing => kk);
+J = rigidMultiviewIdeal(A, ImageCoordinates => "Normalized");
+assert(numgens J == 177 and J == rigidMultiviewIdeal(A, ImageCoordinates => "Normalized", Strategy => "Sparse"));
+B = randomCameras(2, Seed => 4, CoefficientRing => kk);
+T = kk[x_0..x_3, y_0..y_3];
+Q = x_0*y_3 - x_3*y_0 + 2*(x_1*y_3 - x_3*y_1) + 3*(x_2*y_3 - x_3*y_2) + x_3*y_3;
+assert(rigidMultiviewIdeal(B, Constraint => Q) == rigidMultiviewIdeal(B, Constraint => Q, Strategy => "Eliminate"));
+assert(try (rigidMultiviewIdeal(B, Strategy => "ThreeStage"); false) else true);
+///

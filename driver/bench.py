@@ -42,16 +42,21 @@ def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> d
 
 
 def bench_rm(timeout: float, log=print) -> dict:
-    log("[rm] rigidMultiviewIdeal: sparse normal form vs plain elimination, seed 1 cameras ...")
+    log("[rm] rigidMultiviewIdeal: two-stage (default) vs one-stage in the normal form vs plain elimination, "
+        "seed 1 cameras ...")
     res = run_script(SCRIPTS["rm"], {"cases": RM_CASES}, timeout=timeout)
-    log(f"Macaulay2 {res['m2_version']}; CPU seconds; ratio = plain / sparse (> 1: sparse is faster)")
-    log(f"{'n':>2} {'field':>9} {'gens':>5} {'sparse':>9} {'map back':>9} {'plain':>9} {'ratio':>7}")
+    log(f"Macaulay2 {res['m2_version']}; CPU seconds; ratios = baseline / two-stage (> 1: two-stage is faster)")
+    log(f"{'n':>2} {'field':>9} {'gens':>5} {'2-stage':>9} {'1-stage':>9} {'ratio':>6} {'map back':>9} "
+        f"{'plain':>9} {'ratio':>7}")
     for r in res["rows"]:
         plain = r.get("ms_eliminate")
         back = r.get("ms_map_back")
+        one = r["ms_one_stage"]
         ratio = f"{plain / max(r['ms_sparse'], 1):7.1f}" if plain is not None else "      -"
-        log(f"{r['n']:>2} {r['field']:>9} {r['gens']:>5} {r['ms_sparse'] / 1000:9.2f} "
-            f"{'-' if back is None else f'{back / 1000:.2f}':>9} {'-' if plain is None else f'{plain / 1000:.2f}':>9} {ratio}")
+        log(f"{r['n']:>2} {r['field']:>9} {r['gens']:>5} {r['ms_sparse'] / 1000:9.2f} {one / 1000:9.2f} "
+            f"{one / max(r['ms_sparse'], 1):6.1f} {'-' if back is None else f'{back / 1000:.2f}':>9} "
+            f"{'-' if plain is None else f'{plain / 1000:.2f}':>9} {ratio}"
+            + ("" if r.get("one_stage_equal", True) else "  (one-stage result differs!)"))
     return res
 
 

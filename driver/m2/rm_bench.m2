@@ -1,5 +1,6 @@
--- rm_bench.m2: rigidMultiviewIdeal by the sparse normal form against plain elimination
--- (the paper's Listing 1), same cameras, same run.
+-- rm_bench.m2: rigidMultiviewIdeal by the default two-stage elimination in the sparse normal
+-- form, against the one-stage elimination in that form ("Sparse") and plain elimination (the
+-- paper's Listing 1), same cameras, same run.
 --   M2 --script driver/m2/rm_bench.m2 SPEC.json OUT.json
 --   SPEC: {"cases": [[n, p, baseline], ...]}   p = 0 for QQ; baseline false skips plain elimination
 -- CPU milliseconds as integers (M2 1.21's JSON writes RR without a leading zero).
@@ -22,6 +23,10 @@ rows = apply(spec#"cases", c -> (
     if n <= 3 then (
         (J, t) := ms(() -> rigidMultiviewIdeal(A));   -- cached elimination, so this is the map back
         row#"ms_map_back" = t);
+    -- the one-stage elimination in the same normal form (Strategy "Sparse")
+    (J1, t1) := ms(() -> rigidMultiviewIdeal(A, ImageCoordinates => "Normalized", Strategy => "Sparse"));
+    row#"ms_one_stage" = t1;
+    row#"one_stage_equal" = (J1 == Jn);
     if baseline then (
         (Je, te) := ms(() -> rigidMultiviewIdeal(A, Strategy => "Eliminate"));
         row#"ms_eliminate" = te;
