@@ -29,7 +29,7 @@ multiPointIdeal = method(Options => {CoefficientRing => null, Strategy => "Spars
 multiPointIdeal(List, List) := Ideal => o -> (A, constraints) -> (
     fn := "multiPointIdeal";
     A = checkGeneralPosition(fn, A);
-    if not member(o.Strategy, rigidStrategies) then
+    if not member(o.Strategy, {"Sparse", "Eliminate"}) then
         error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"Sparse\" or \"Eliminate\"");
     if not member(o.ImageCoordinates, {"Original", "Normalized"}) then
         error(fn | ": unknown ImageCoordinates " | toString o.ImageCoordinates | "; expected \"Original\" or \"Normalized\"");
@@ -51,9 +51,7 @@ multiPointIdeal(List, List) := Ideal => o -> (A, constraints) -> (
     S := kk(monoid[x_1 .. x_(3 * m), gens R, MonomialOrder => Eliminate(3 * m)]);
     toS := map(S, R, drop(gens S, 3 * m));
     X := apply(m, p -> matrix{{S_(3 * p)}, {S_(3 * p + 1)}, {S_(3 * p + 2)}, {1_S}});
-    I := sum flatten apply(m, p -> apply(n, i -> (
-        col := toS transpose matrix{apply(3, j -> R_(3 * (p * n + i) + j))};
-        minors(2, sub(Ap#i, S) * X#p | col))));
+    I := sum(m, p -> graphMinors(Ap, X#p, toS transpose matrix apply(n, i -> apply(3, j -> R_(3 * (p * n + i) + j)))));
     toW := map(S, Wk, flatten apply(m, p -> flatten entries(sub(N, S) * X#p)));
     I = I + ideal apply(constraints, q -> toW (if W === Wk then q else sub(q, Wk)));
     Jp := trim ideal (map(R, S, toList(3 * m : 0_R) | gens R)) selectInSubring(1, gens gb I);

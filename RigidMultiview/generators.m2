@@ -1,9 +1,6 @@
 -- generators.m2: explicit generators (Corollary 2, Theorem 7, Corollary 9), Conjecture 6, and
 -- multidegrees of minimal generators grouped into symmetry classes.
 
--- Q(X, Y) with X, Y replaced by 4x1 matrices of polynomials
-substituteConstraint = (Q, Xv, Yv) -> (map(ring Xv, ring Q, flatten entries Xv | flatten entries Yv)) Q
-
 constraintFor = (fn, A, o) -> constraintOver(fn, o.Constraint, ring first A)
 
 -- Theorem 7 / Theorem 10: Q(cramer B_i^{j1k1}, cramer C_l^{j2k2}) for i, l in {1,2,3} and all

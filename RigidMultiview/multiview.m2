@@ -62,6 +62,13 @@ cramerPoint(Matrix, ZZ) := Matrix => (B, i) -> (
     Bi := B^(toList delete(i - 1, toList(0 .. 5)));
     transpose matrix{apply(4, m -> (-1)^m * det Bi_(toList delete(m, toList(0 .. 5))))})
 
+-- the graph of the multiview map (3) at the world point X (a 4x1 matrix over some ring): the 2x2
+-- minors of [A_i X | w_i], w_i the i-th column of W
+graphMinors = (A, X, W) -> sum(#A, i -> minors(2, sub(A#i, ring X) * X | W_{i}))
+
+-- Q(X, Y) with X, Y replaced by 4x1 matrices of polynomials
+substituteConstraint = (Q, Xv, Yv) -> (map(ring Xv, ring Q, flatten entries Xv | flatten entries Yv)) Q
+
 -- I_A by eliminating the world point from the graph of (3) over the affine chart X_3 = 1
 -- (the components over the focal points that the chart adds lie inside V_A)
 multiviewIdeal = method(Options => {CoefficientRing => null, Variable => "u"})
@@ -75,7 +82,7 @@ multiviewIdeal List := Ideal => o -> A -> (
     T := kk(monoid[x_0 .. x_2, gens S, MonomialOrder => Eliminate 3]);
     X := matrix{{T_0}, {T_1}, {T_2}, {1_T}};
     WT := (map(T, S, drop(gens T, 3))) W;
-    I := sum(#A, i -> minors(2, sub(A#i, T) * X | WT_{i}));
+    I := graphMinors(A, X, WT);
     back := map(S, T, toList(3 : 0_S) | gens S);
     trim ideal back selectInSubring(1, gens gb I))
 

@@ -133,6 +133,9 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
         say "mapped back to the original image coordinates");
     rigidCache#(key, "Original"))
 
+-- a Groebner basis of a graph ideal, by gb or by groebnerBasis with the given Strategy
+graphBasis = (I, gbStrategy) -> if gbStrategy === null then gens gb I else groebnerBasis(I, Strategy => gbStrategy)
+
 -- the elimination itself: (J', {M_i}) with J' = (M_1 x ... x M_n) J_A minimally generated
 normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     kk := ring first A;
@@ -144,12 +147,10 @@ normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     S := kk(monoid[x_0 .. x_2, y_0 .. y_2, gens R, MonomialOrder => Eliminate 6]);
     toS := map(S, R, drop(gens S, 6));
     X := matrix{{S_0}, {S_1}, {S_2}, {1_S}}; Y := matrix{{S_3}, {S_4}, {S_5}, {1_S}};
-    US := toS U; VS := toS V;
-    I := sum(n, i -> minors(2, sub(Ap#i, S) * X | US_{i}) + minors(2, sub(Ap#i, S) * Y | VS_{i}));
-    NX := sub(N, S) * X; NY := sub(N, S) * Y;
-    I = I + ideal (map(S, ring Q, flatten entries NX | flatten entries NY)) Q;
+    I := graphMinors(Ap, X, toS U) + graphMinors(Ap, Y, toS V)
+        + ideal substituteConstraint(Q, sub(N, S) * X, sub(N, S) * Y);
     say "graph ideal built";
-    G := if gbStrategy === null then gens gb I else groebnerBasis(I, Strategy => gbStrategy);
+    G := graphBasis(I, gbStrategy);
     say("Groebner basis of the graph: " | toString numcols G | " elements");
     E := (map(R, S, toList(6 : 0_R) | gens R)) selectInSubring(1, G);
     say("elimination ideal: " | toString numcols E | " elements");
@@ -164,23 +165,21 @@ twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     (N, M, Ap) := sparseNormalForm A;
     R := rigidRing(n, CoefficientRing => kk);
     (U, V) := pointMatrices R;
-    gbOf := I -> if gbStrategy === null then gens gb I else groebnerBasis(I, Strategy => gbStrategy);
     x := local x; y := local y;
     -- stage 1: k[x, y, u], eliminate x
     S1 := kk(monoid[x_0 .. x_2, y_0 .. y_2, take(gens R, 3 * n), MonomialOrder => Eliminate 3]);
     X := matrix{{S1_0}, {S1_1}, {S1_2}, {1_S1}}; Y1 := matrix{{S1_3}, {S1_4}, {S1_5}, {1_S1}};
     toS1 := map(S1, R, drop(gens S1, 6) | toList(3 * n : 0_S1));
-    I1 := sum(n, i -> minors(2, sub(Ap#i, S1) * X | toS1 U_{i}))
-        + ideal (map(S1, ring Q, flatten entries(sub(N, S1) * X) | flatten entries(sub(N, S1) * Y1))) Q;
-    K1 := selectInSubring(1, gbOf I1);
+    I1 := graphMinors(Ap, X, toS1 U) + ideal substituteConstraint(Q, sub(N, S1) * X, sub(N, S1) * Y1);
+    K1 := selectInSubring(1, graphBasis(I1, gbStrategy));
     say("stage 1 (X eliminated): " | toString numcols K1 | " elements");
     -- stage 2: k[y, u, v], eliminate y
     S2 := kk(monoid[y_0 .. y_2, gens R, MonomialOrder => Eliminate 3]);
     Y := matrix{{S2_0}, {S2_1}, {S2_2}, {1_S2}};
     toS2 := map(S2, R, drop(gens S2, 3));
     I2 := ideal (map(S2, S1, toList(3 : 0_S2) | take(gens S2, 3 + 3 * n))) K1
-        + sum(n, i -> minors(2, sub(Ap#i, S2) * Y | toS2 V_{i}));
-    J2 := trim ideal (map(R, S2, toList(3 : 0_R) | gens R)) selectInSubring(1, gbOf I2);
+        + graphMinors(Ap, Y, toS2 V);
+    J2 := trim ideal (map(R, S2, toList(3 : 0_R) | gens R)) selectInSubring(1, graphBasis(I2, gbStrategy));
     say("stage 2 (Y eliminated): " | toString numgens J2 | " generators");
     -- the focal points in the chart Y_3 = 1 (normal form: columns of N^-1 f_j), each with a linear
     -- form of v_1 vanishing at A'_1 f_j

@@ -158,6 +158,7 @@ assert(tally degrees K === tally {{1,1}, {1,1}, {1,1}});
 assert(K == multiPointIdeal(A, {x_0 + 2*x_1 - x_3}, Strategy => "Eliminate"));
 assert(tally degrees multiPointIdeal(A, {x_0 + 2*x_1 - x_3}, ImageCoordinates => "Normalized") === tally degrees K);
 assert fails(() -> multiPointIdeal(A, {x_0}, Strategy => "Fast"));
+assert fails(() -> multiPointIdeal(A, {x_0}, Strategy => "TwoStage"));  -- rigidMultiviewIdeal's only
 assert fails(() -> multiPointIdeal(A, {x_0}, ImageCoordinates => "Other"));
 -- (10) in the normalized coordinates: F(w) becomes F(M^-1 w') with w' = M_i A_i X = A'_i N^-1 X,
 -- and for two cameras A'_1, A'_2 drop the coordinates 0 and 1 (their focal points are e_0, e_1)

@@ -26,11 +26,6 @@ def _check_prime(p: int) -> None:
         raise ValueError(f"modp: expected an odd prime p < {MAX_PRIME}, got {p}")
 
 
-def _inverse_mod(a: np.ndarray, p: int) -> np.ndarray:
-    """Entrywise inverses mod p (Fermat), of integers in (0, p)."""
-    return np.array([pow(int(x), p - 2, p) for x in a], dtype=np.float64)
-
-
 @dataclass(frozen=True)
 class Echelon:
     """The reduced row echelon form R (rank x columns, R[:, pivots] = identity) of a matrix."""

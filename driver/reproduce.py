@@ -104,12 +104,12 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
     # "example14_seeds" (the paper: Example 14 with 50 camera choices)
     if cfg.get("section4"):
         specs.append({"kind": "rm_section4", "seed": 1, "field": field, "parts": list(cfg["section4"])})
-    e14 = [p for p in cfg.get("section4", []) if p.startswith("example14") or p == "proposition12"]
+    e14 = [p for p in cfg.get("section4", []) if p in ("example14", "proposition12")]
     for seed in cfg.get("example14_seeds", []):
         if seed != 1 and e14:
             specs.append({"kind": "rm_section4", "seed": seed, "field": field, "parts": e14})
-    # Example 14's unlabeled rigid multiview variety by interpolation (driver/interp.py): the
-    # elimination (part "example14_rigid") had not finished after 15 minutes
+    # Example 14's unlabeled rigid multiview variety by interpolation (driver/interp.py): its
+    # elimination had not finished after 15 minutes
     e14i = cfg.get("example14_interp")
     if e14i:
         for seed in e14i["seeds"]:

@@ -146,17 +146,12 @@ if #section4 > 0 then (
     A := randomCameras(2, Seed => s4seed, CoefficientRing => kk);
     S4 := new MutableHashTable from {"seed" => s4seed};
     degreeTally := I -> (T := tally apply(degrees I, degreeString); new HashTable from apply(keys T, k -> k => T#k));
-    if member("example14", section4) or member("example14_rigid", section4) then (
+    -- Example 14's Sym_2(V_A) by elimination; the unlabeled rigid variety's new generators come
+    -- from interpolation (driver/interpjobs.py): its elimination did not finish in 15 minutes
+    if member("example14", section4) then (
         stderr << "rm_tables: Example 14, Sym_2(V_A)" << endl;
         Sym2 := unlabeledImage multiviewSquare A;
-        E14 := new MutableHashTable from {"sym2_gens" => numgens Sym2, "sym2_degrees" => degreeTally Sym2};
-        if member("example14_rigid", section4) then (
-            stderr << "rm_tables: Example 14, the unlabeled rigid multiview variety" << endl;
-            U2 := unlabeledImage rigidMultiviewIdeal A;
-            new2 := select(flatten entries mingens U2, g -> g % Sym2 != 0);
-            E14#"new_gens" = #new2;
-            E14#"new_degrees" = degreeTally ideal new2);
-        S4#"example14" = new HashTable from E14);
+        S4#"example14" = new HashTable from {"sym2_gens" => numgens Sym2, "sym2_degrees" => degreeTally Sym2});
     if member("corollary13_world", section4) then (
         -- the world variety V(Q12, Q13, Q23) in the affine chart X_(p,3) = 1, over the field;
         -- (1,1,4) and (1,4,9) are squared distances with d12 + d13 = d23, i.e. (11) holds
