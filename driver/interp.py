@@ -7,11 +7,27 @@ degree d_b from each block, and the evaluation matrix E_d (points x monomials) i
 Kronecker (Khatri-Rao) product of the blocks' Veronese matrices.  Then
 
 * dim J_d = #monomials - rank E_d, when the points are Zariski dense (a parametrization at
-  random parameters) and there are at least #monomials + ``margin`` of them: the rank is
-  probabilistic (a rank drop needs every maximal minor to vanish at the sampled points);
+  random parameters) and ``margin`` of them beyond the rank add nothing to it: generic points
+  impose independent conditions up to HF(d) = rank, so the rank is probabilistic (it stops
+  short of HF(d) only if ``margin`` random points fall into a proper subvariety).  The points
+  are taken adaptively (512, doubled while the rank keeps up): the pieces have far smaller rank
+  than size (n = 4, d = (1,...,1): rank 925 of 6561 monomials), so the elimination runs on a
+  matrix barely taller than its rank;
 * the number of minimal generators in degree d is dim J_d - dim (R_1 J)_d, where
   (R_1 J)_d = sum over blocks b and variables x of b of x * J_(d - e_b), spanned by the shifted
   kernel vectors of the pieces below d.
+
+The rank of that spanning set (for n = 4 and d = (1,...,1): 48 000 rows over 6561 monomials, eight
+minutes by dense elimination) is found in two parts (``shift_rank``).  The kernel of each piece
+is in reduced echelon form for the lex order, so every basis vector f has a leading monomial
+LM(f) and is zero beyond it; x * f has leading monomial x * LM(f) (lex is a monomial order).
+Shifted vectors with distinct leading monomials are independent and triangular: one per leading
+monomial gives L independent rows T.  The rest of the rank, rank(S) - L <= dim J_d - L (a few
+here: 9 for that piece), is the rank of S modulo T, found from r = dim J_d - L + margin random
+combinations of all the rows of S: reduced by T (triangular, block by block), their rank is
+rank(S mod T) unless a random r x rank matrix over ZZ/p loses rank, probability about p^-margin.
+The random combinations are formed block of rows by block of rows (R_s K_s for each shifted
+kernel), never S itself.  Both parts together: 3 s instead of 493 s for that piece.
 
 This is evidence, not proof: one random point set over one prime, and only the degrees examined.
 Why by hand: no package computes graded pieces of an ideal from points (M2's ``points`` works
@@ -33,6 +49,9 @@ from . import modp
 #: the smallest prime accepted for sampling (with p = 32003 the default margin of 20 extra points
 #: has never shown a rank drop here; below ~1000 the parametrizations hit degenerate points)
 MIN_PRIME = 1009
+
+#: the first number of points tried per multidegree (doubled while the rank keeps up)
+START_POINTS = 512
 
 #: a sampler returns ``count`` points as one (count, s_b) array per block, entries in [0, p)
 Sampler = Callable[[int, np.random.Generator], list[np.ndarray]]
@@ -89,6 +108,10 @@ class Interpolation:
     max_entries: int = 60_000_000
     _kernels: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
     _leading: dict[tuple[int, ...], set[tuple[int, ...]]] = field(default_factory=dict, repr=False)
+    _lead_cols: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
+    _lex_rank: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
+    _points_used: dict[tuple[int, ...], int] = field(default_factory=dict, repr=False)
+    _hf: dict[tuple[int, ...], int] = field(default_factory=dict, repr=False)
     _pool: list[np.ndarray] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
@@ -132,18 +155,55 @@ class Interpolation:
         d = self._check_degree(d)
         if d not in self._kernels:
             m = self.monomial_count(d)
-            count = m + self.margin
-            if count * m > self.max_entries:
-                raise TooLarge(d, count, m)
             mons = self.monomials(d)
             order = np.array(sorted(range(m), key=mons.__getitem__), dtype=np.int64)
-            E = evaluation_matrix(self.points(count), d, self.p)
-            Kp = modp.echelon(E[:, order], self.p).kernel()
+            # Points until margin of them add nothing: rank E_N = min(N, HF(d)) for generic
+            # points, and a rank that stops growing before HF(d) needs margin points in a proper
+            # subvariety.  First guess: twice the largest HF(d - e_b) known (HF grows by less
+            # than that factor here), else START_POINTS; doubled while the rank keeps up; at most
+            # #monomials + margin points.
+            below = [self._hf[e] for e in (tuple(x - (i == b) for i, x in enumerate(d)) for b in range(len(d)))
+                     if e in self._hf]
+            count = min(m, 2 * max(below) if below else START_POINTS) + self.margin
+            while True:
+                if count * m > self.max_entries:
+                    raise TooLarge(d, count, m)
+                ech = modp.echelon(evaluation_matrix(self.points(count), d, self.p)[:, order], self.p)
+                if ech.rank <= count - self.margin:
+                    break
+                count = min(2 * count, m + self.margin)
+            Kp = ech.kernel()
             K = np.zeros_like(Kp)
             K[:, order] = Kp
+            # the kernel vector of a free column is zero beyond it (reduced echelon form)
+            lead = order[np.setdiff1d(np.arange(m), ech.pivots)]
+            lex_rank = np.empty(m, dtype=np.int64)
+            lex_rank[order] = np.arange(m)
             self._kernels[d] = K
-            self._leading[d] = {mons[order[int(np.flatnonzero(row)[-1])]] for row in Kp}
+            self._lead_cols[d] = lead
+            self._lex_rank[d] = lex_rank
+            self._leading[d] = {mons[c] for c in lead}
+            self._points_used[d] = count
+            self._hf[d] = ech.rank
         return self._kernels[d]
+
+    def forget_below(self, total: int) -> None:
+        """Drop the kernels of total degree below ``total`` (the generators in degree t need the
+        pieces of degree t - 1 only), so that a sweep by increasing degree keeps two degrees."""
+        for cache in (self._kernels, self._lead_cols, self._leading):
+            for d in [d for d in cache if sum(d) < total]:
+                del cache[d]
+
+    def lex_rank(self, d: Sequence[int]) -> np.ndarray:
+        """The position of each column of E_d (monomial of degree d) in the lex order."""
+        d = self._check_degree(d)
+        if d not in self._lex_rank:
+            mons = self.monomials(d)
+            order = np.array(sorted(range(len(mons)), key=mons.__getitem__), dtype=np.int64)
+            r = np.empty(len(mons), dtype=np.int64)
+            r[order] = np.arange(len(mons))
+            self._lex_rank[d] = r
+        return self._lex_rank[d]
 
     def leading(self, d: Sequence[int]) -> set[tuple[int, ...]]:
         """The leading monomials of J_d in the lex order (exponent vectors over all variables)."""
@@ -155,30 +215,87 @@ class Interpolation:
         """dim J_d."""
         return int(self.kernel(d).shape[0])
 
-    def _shifted(self, d: tuple[int, ...], b: int) -> np.ndarray:
-        """x * J_(d - e_b) for the variables x of block b, as rows over the monomials of degree d."""
+    def _shift_columns(self, d: tuple[int, ...], b: int, j: int) -> np.ndarray:
+        """The column of x * m in E_d for each column m of E_(d - e_b), x the j-th variable of block b."""
         below = tuple(x - (i == b) for i, x in enumerate(d))
-        K = self.kernel(below)
-        if K.shape[0] == 0:
-            return np.zeros((0, self.monomial_count(d)), dtype=np.int64)
         s = self.block_sizes[b]
         shape_below = [comb(k + t - 1, t - 1) for k, t in zip(below, self.block_sizes)]
         shape = [comb(k + t - 1, t - 1) for k, t in zip(d, self.block_sizes)]
         index = {e: i for i, e in enumerate(exponents(s, d[b]))}
-        idx = np.array(np.unravel_index(np.arange(K.shape[1]), shape_below))
-        out = []
-        for j in range(s):
-            step = np.array([index[tuple(a + (t == j) for t, a in enumerate(e))]
-                             for e in exponents(s, below[b])])
-            moved = idx.copy()
-            moved[b] = step[idx[b]]
-            cols = np.ravel_multi_index(tuple(moved), shape)
-            S = np.zeros((K.shape[0], prod(shape)), dtype=np.int64)
-            S[:, cols] = K
-            out.append(S)
-        return np.concatenate(out, axis=0)
+        idx = np.array(np.unravel_index(np.arange(prod(shape_below)), shape_below))
+        step = np.array([index[tuple(a + (t == j) for t, a in enumerate(e))] for e in exponents(s, below[b])])
+        idx[b] = step[idx[b]]
+        return np.ravel_multi_index(tuple(idx), shape)
 
-    def generators(self, d: Sequence[int], modulo: "Interpolation | None" = None) -> int:
+    def _spanning_sources(self, d: tuple[int, ...], modulo: "Interpolation | None"
+                          ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """The spanning set of (R_1 J)_d (+ I_d) as sources (K, columns, lead columns): the rows of
+        K placed at ``columns`` of E_d, their leading monomials at ``lead columns``."""
+        sources = []
+        if modulo is not None:
+            K = modulo.kernel(d)
+            sources.append((K, np.arange(K.shape[1]), modulo._lead_cols[d]))
+        for b in range(len(d)):
+            if d[b] == 0:
+                continue
+            below = tuple(x - (i == b) for i, x in enumerate(d))
+            K = self.kernel(below)
+            if K.shape[0] == 0:
+                continue
+            for j in range(self.block_sizes[b]):
+                cols = self._shift_columns(d, b, j)
+                sources.append((K, cols, cols[self._lead_cols[below]]))
+        return sources
+
+    def shift_rank(self, d: Sequence[int], modulo: "Interpolation | None" = None, dense: bool = False) -> int:
+        """dim (R_1 J)_d (+ I_d with ``modulo``): the leading-monomial rows plus a randomized rank
+        of the rest (module docstring); ``dense=True``: the rank of the whole spanning set by
+        elimination (the reference the tests compare with)."""
+        d = self._check_degree(d)
+        m = self.monomial_count(d)
+        sources = self._spanning_sources(d, modulo)
+        if not sources:
+            return 0
+        if dense:
+            S = np.zeros((sum(K.shape[0] for K, _, _ in sources), m), dtype=np.int64)
+            row = 0
+            for K, cols, _ in sources:
+                S[row:row + K.shape[0], cols] = K
+                row += K.shape[0]
+            return modp.rank(S, self.p)
+        p = self.p
+        lex = self.lex_rank(d)
+        # one row per distinct leading monomial: (lex rank of the lead, source, row)
+        taken: dict[int, tuple[int, int]] = {}
+        for s_i, (_, _, leads) in enumerate(sources):
+            for r_i, c in enumerate(leads.tolist()):
+                taken.setdefault(c, (s_i, r_i))
+        L = len(taken)
+        top = self.dim(d)          # the rank is at most dim J_d (I_d and (R_1 J)_d lie in J_d)
+        if L >= top:
+            return L
+        r = top - L + self.margin
+        rng = np.random.default_rng((self.seed, *d))
+        W = np.zeros((r, m), dtype=np.float64)
+        for K, cols, _ in sources:
+            W[:, cols] += modp.matmul(rng.integers(0, p, (r, K.shape[0])), K, p)
+        W = np.mod(W, p)
+        # reduce W by the triangular rows, largest leading monomial first, 256 at a time
+        leads = sorted(taken, key=lambda c: -lex[c])
+        for k0 in range(0, L, 256):
+            block = leads[k0:k0 + 256]
+            T = np.zeros((len(block), m), dtype=np.float64)
+            for t_i, c in enumerate(block):
+                s_i, r_i = taken[c]
+                K, cols, _ = sources[s_i]
+                T[t_i, cols] = K[r_i]
+            # T[:, block] is unit upper triangular: row t is 1 at its lead block[t] and zero at
+            # every larger monomial, which includes block[:t]
+            C = modp.matmul(W[:, block], modp.inverse(T[:, block], p), p)
+            W = np.mod(W - modp.matmul(C, T, p), p)
+        return L + modp.rank(np.round(W).astype(np.int64), p)
+
+    def generators(self, d: Sequence[int], modulo: "Interpolation | None" = None, dense: bool = False) -> int:
         """The number of minimal generators of J in degree d: dim J_d - dim (R_1 J)_d; with
         ``modulo`` an interpolation of a smaller ideal I (same blocks), the generators of J
         beyond I: dim J_d - dim (I_d + (R_1 J)_d)."""
@@ -188,25 +305,7 @@ class Interpolation:
         top = self.dim(d)
         if top == 0:
             return 0
-        # Shortcut: the leading monomials x * LM(f) of the rows are leading monomials of (R_1 J)_d,
-        # so dim (R_1 J)_d >= their number; when that number is dim J_d there is no generator.
-        leads: set[tuple[int, ...]] = set(modulo.leading(d)) if modulo is not None else set()
-        offsets = np.cumsum((0,) + self.block_sizes)
-        for b in range(len(d)):
-            if d[b] > 0:
-                below = tuple(x - (i == b) for i, x in enumerate(d))
-                for lm in self.leading(below):
-                    for j in range(offsets[b], offsets[b + 1]):
-                        leads.add(lm[:j] + (lm[j] + 1,) + lm[j + 1:])
-        if len(leads) == top:
-            return 0
-        parts = [self._shifted(d, b) for b in range(len(d)) if d[b] > 0]
-        if modulo is not None:
-            parts.append(modulo.kernel(d))
-        parts = [P for P in parts if P.shape[0]]
-        if not parts:
-            return top
-        return top - modp.rank(np.concatenate(parts, axis=0), self.p)
+        return top - self.shift_rank(d, modulo, dense)
 
 
 class TooLarge(Exception):
@@ -265,6 +364,8 @@ def _sphere_pairs(count: int, rng: np.random.Generator, p: int) -> tuple[np.ndar
 
 
 def _check_cameras(cameras: Sequence[np.ndarray], p: int) -> list[np.ndarray]:
+    """3 x 4 cameras of rank 3 modulo p whose focal points are in general position (distinct,
+    no three collinear, no four coplanar), as the counts of the paper assume."""
     out = []
     for i, A in enumerate(cameras):
         A = np.asarray(A, dtype=np.int64) % p
@@ -273,6 +374,13 @@ def _check_cameras(cameras: Sequence[np.ndarray], p: int) -> list[np.ndarray]:
         if modp.rank(A, p) != 3:
             raise ValueError(f"interp: camera {i + 1} does not have rank 3 modulo {p}")
         out.append(A)
+    focal = [modp.echelon(A, p).kernel()[0] for A in out]
+    for k, what in ((2, "coincide"), (3, "are collinear"), (4, "are coplanar")):
+        for sub in itertools.combinations(range(len(out)), k):
+            if modp.rank(np.stack([focal[i] for i in sub]), p) < k:
+                names = ", ".join(str(i + 1) for i in sub)
+                raise ValueError(f"interp: the focal points of cameras {names} {what} modulo {p}; "
+                                 "expected cameras in general position")
     return out
 
 
@@ -322,6 +430,9 @@ def generator_counts(interp: Interpolation, max_total: int, min_total: int = 1,
     counts: dict[tuple[int, ...], int] = {}
     skipped: list[TooLarge] = []
     for t in range(min_total, max_total + 1):
+        interp.forget_below(t - 1)
+        if modulo is not None:
+            modulo.forget_below(t)
         for d in multidegrees(k, t):
             try:
                 g = interp.generators(d, modulo)

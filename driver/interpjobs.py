@@ -93,6 +93,7 @@ def _table2(A: list[np.ndarray], field: int, seed: int, top: int) -> dict[str, A
         J = Interpolation(rigid_sampler(A[:k], field), (3,) * (2 * k), field, seed=seed)
         nu[str(k)] = {}
         for t in range(2, top + 1):
+            J.forget_below(t - 1)
             total = 0
             for rep, orbit in support_classes(k, t):
                 try:

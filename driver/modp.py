@@ -156,6 +156,25 @@ def echelon(A: np.ndarray, p: int, block: int = 256) -> Echelon:
                    ncols, p)
 
 
+def matmul(A: np.ndarray, B: np.ndarray, p: int) -> np.ndarray:
+    """A B mod p (entries in [0, p)) as float64, exact: the inner dimension is cut into pieces
+    whose float64 products stay below 2**53."""
+    A = np.asarray(A, dtype=np.float64)
+    B = np.asarray(B, dtype=np.float64)
+    step = max(1, ((1 << 53) - 1) // max(1, (p - 1) ** 2))
+    out = np.zeros((A.shape[0], B.shape[1]), dtype=np.float64)
+    for i in range(0, A.shape[1], step):
+        out = np.mod(out + np.mod(A[:, i:i + step] @ B[i:i + step], p), p)
+    return out
+
+
+def inverse(S: np.ndarray, p: int) -> np.ndarray:
+    """S^-1 mod p for a square S whose leading principal minors are nonzero modulo p (e.g. a
+    triangular matrix with nonzero diagonal), as float64."""
+    _check_prime(p)
+    return _inverse(np.mod(np.asarray(S, dtype=np.int64), p).astype(np.float64), p)
+
+
 def rank(A: np.ndarray, p: int) -> int:
     """The rank of an integer matrix modulo p (eliminating along the shorter side)."""
     A = np.asarray(A)

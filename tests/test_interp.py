@@ -115,12 +115,75 @@ def test_bad_input(n2):
     with pytest.raises(ValueError, match="two cameras"):
         interp.unlabeled_sampler(A + A[:1], P)
     capped = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, max_entries=10_000)
-    with pytest.raises(interp.TooLarge, match=r"multidegree \[2, 2, 2, 2\] needs a 1316 x 1296"):
+    with pytest.raises(interp.TooLarge, match=r"multidegree \[2, 2, 2, 2\] needs a \d+ x 1296 evaluation matrix"):
         capped.dim((2, 2, 2, 2))
     counts, skipped = interp.generator_counts(capped, 8, min_total=8)
     assert skipped and all(s.rows * s.cols > 10_000 for s in skipped)
+    # focal points not in general position: two cameras with one centre, four coplanar centres
+    B = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]])
+    with pytest.raises(ValueError, match="cameras 1, 2 coincide"):
+        interp.rigid_sampler([B, 2 * B], P)
+    # focal points e_0, e_1, e_2 and (1, 1, 0, 0) (collinear with e_0, e_1) or (1, 1, 1, 0) (coplanar)
+    base = [np.array([[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]), np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
+            np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]])]
+    with pytest.raises(ValueError, match="cameras 1, 2, 4 are collinear"):
+        interp.rigid_sampler(base + [np.array([[1, -1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])], P)
+    with pytest.raises(ValueError, match="cameras 1, 2, 3, 4 are coplanar"):
+        interp.rigid_sampler(base + [np.array([[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 0, 1]])], P)
     from driver.errors import DriverError
     with pytest.raises(DriverError, match="unknown model"):
         run_interp_job({"model": "labeled", "n": 2, "seed": 1, "field": P, "max_total": 2})
     with pytest.raises(DriverError, match="n = 2 cameras"):
         run_interp_job({"model": "unlabeled", "n": 3, "seed": 1, "field": P, "max_total": 2})
+
+
+def test_modp_matmul_and_inverse_are_exact_for_large_primes():
+    p = 4194301                     # the largest prime below 2^22 (modp.MAX_PRIME)
+    rng = np.random.default_rng(5)
+    A, B = rng.integers(0, p, (7, 900)), rng.integers(0, p, (900, 5))
+    exact = [[sum(int(a) * int(b) for a, b in zip(row, col)) % p for col in B.T] for row in A]
+    assert modp.matmul(A, B, p).astype(np.int64).tolist() == exact
+    U = np.triu(rng.integers(0, p, (40, 40)), 1) + np.eye(40, dtype=np.int64)
+    assert np.array_equal(modp.matmul(U, modp.inverse(U, p), p), np.eye(40))
+
+
+@pytest.mark.parametrize("degree", [(2, 2, 2, 2), (2, 2, 2, 1), (3, 2, 2, 1), (3, 1, 3, 1)])
+def test_shift_rank_randomized_equals_dense(n2, degree):
+    """dim (R_1 J)_d by leading monomials + random combinations equals the rank of the whole
+    spanning set, and the leading-monomial rows alone are a lower bound."""
+    _, I = n2
+    fast = I.shift_rank(degree)
+    assert fast == I.shift_rank(degree, dense=True)
+    assert fast <= I.dim(degree)
+
+
+def test_shift_rank_n3_and_modulo():
+    A, _ = cameras(3, 2, P)
+    J = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * 6, P, seed=2)
+    for d in [(1, 1, 1, 0, 0, 0), (1, 1, 1, 1, 1, 1), (2, 1, 1, 1, 1, 1), (2, 2, 0, 1, 1, 1)]:
+        assert J.generators(d) == J.generators(d, dense=True)
+    # the random part is exercised: fewer distinct leading monomials than dim J_d, and for the
+    # trilinear degree (1,1,1,0,0,0) the rest of the rank is not zero (7 leading rows, rank 9)
+    leads = {c for _, _, lead in J._spanning_sources((1, 1, 1, 0, 0, 0), None) for c in lead.tolist()}
+    assert (len(leads), J.shift_rank((1, 1, 1, 0, 0, 0)), J.dim((1, 1, 1, 0, 0, 0))) == (7, 9, 10)
+    sym2 = interp.Interpolation(interp.unlabeled_sampler(A[:2], P, rigid=False), (6, 6), P, seed=2)
+    rigid = interp.Interpolation(interp.unlabeled_sampler(A[:2], P), (6, 6), P, seed=2)
+    for d in [(2, 2), (3, 2), (2, 3)]:
+        assert rigid.generators(d, sym2) == rigid.generators(d, sym2, dense=True)
+    assert [rigid.generators(d, sym2) for d in [(2, 2), (3, 2), (2, 3)]] == [1, 4, 4]
+
+
+def test_points_are_adaptive_and_kernels_forgotten(n2):
+    """A piece uses margin points beyond its rank (far fewer than its monomials when the rank is
+    small), the kernels of lower degrees can be dropped without changing any count, and the
+    counts are reproducible from the seed."""
+    A, I = n2
+    d = (2, 2, 2, 2)
+    K = I.kernel(d)
+    hf = I.monomial_count(d) - K.shape[0]
+    assert I._points_used[d] >= hf + I.margin and I._points_used[d] < I.monomial_count(d) + I.margin
+    fresh = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    before = fresh.generators(d)
+    fresh.forget_below(8)
+    assert not any(sum(e) < 8 for e in fresh._kernels)
+    assert fresh.generators(d) == before == 9
