@@ -50,6 +50,7 @@ bench: deps
 	$(PYTHON) -m driver bench --paper rm
 	$(PYTHON) -m driver bench --paper driver
 	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver bench --paper solver
+	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver bench --paper interp
 
 clean:
 	rm -rf build results .pytest_cache

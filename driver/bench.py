@@ -21,8 +21,10 @@ def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> d
         return bench_driver(log)
     if paper == "solver":
         return bench_solver(log)
+    if paper == "interp":
+        return bench_interp(timeout, log)
     if paper not in SCRIPTS:
-        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}, driver or solver")
+        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}, driver, solver or interp")
     if repeats < 1:
         raise DriverError("--repeats must be at least 1")
     if paper == "rm":
@@ -155,3 +157,46 @@ def bench_solver(log=print, batch: int = 2000, seed: int = 1) -> dict:
     log(f"[solver] median log10 relative error of λ {res['median_log10_err_lam']:.2f}; "
         f"instances without a root within 1e-6: {100 * res['no_close_root']:.2f}%; flagged {res['failed']}")
     return res
+
+
+def bench_interp(timeout: float = 3600.0, log=print, workers_total: int = 7) -> dict:
+    """Interpolation (driver/interp.py) against elimination on the same cameras: Table 2's row
+    for n = 3 and 4 in total degree <= 8 (one process, CPU time) against rigidMultiviewIdeal's
+    two-stage elimination of the whole ideal; and the class jobs of four cameras (total degree
+    <= ``workers_total``) swept through the local pool with 1 and with 2 workers."""
+    import tempfile
+    import time
+    from pathlib import Path
+
+    from .executors import make_executor
+    from .interpjobs import _table2, class_specs
+    from .store import Store
+    from .sweep import run_sweep
+
+    log("[interp] elimination (two-stage, normalized coordinates, ZZ/32003, seed 1) ...")
+    res = run_script(SCRIPTS["rm"], {"cases": [[3, 32003, False], [4, 32003, False]], "one_stage": False},
+                     timeout=timeout)
+    out: dict = {"m2_version": res["m2_version"], "rows": []}
+    log(f"{'n':>2} {'elimination s':>14} {'interpolation s':>16} {'ratio':>6} {'gens (elim / interp <= 8)':>27}")
+    for r in res["rows"]:
+        t0 = time.process_time()
+        row = _table2(32003, 1, r["n"], 8)
+        t_interp = time.process_time() - t0
+        ratio = r["ms_sparse"] / 1000 / max(t_interp, 1e-9)
+        out["rows"].append({"n": r["n"], "s_elimination": r["ms_sparse"] / 1000, "s_interpolation": t_interp,
+                            "ratio": ratio, "gens_elimination": r["gens"], "gens_interpolation": row["num_gens"]})
+        log(f"{r['n']:>2} {r['ms_sparse'] / 1000:14.1f} {t_interp:16.1f} {ratio:6.2f} "
+            f"{str(r['gens']) + ' / ' + str(row['num_gens']):>27}")
+    specs = [s for s in class_specs(4, 1, 32003, range(2, workers_total + 1)) if s["n"] == 4]
+    walls = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as tmp, Store(Path(tmp) / "b.sqlite") as st, \
+                make_executor(None, workers) as ex:
+            t0 = time.monotonic()
+            stats = run_sweep(st, "bench", specs, ex, batch_size=1, progress=False)
+            walls[workers] = time.monotonic() - t0
+        log(f"[interp] {len(specs)} class jobs (4 cameras, total degree <= {workers_total}), {workers} worker(s): "
+            f"{walls[workers]:.1f} s ({stats.failed} failed)")
+    out["speedup_2_over_1"] = walls[1] / walls[2]
+    log(f"[interp] speed-up of 2 workers over 1: {out['speedup_2_over_1']:.2f}")
+    return out

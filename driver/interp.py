@@ -39,7 +39,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass, field
 from functools import lru_cache
-from math import comb, prod
+from math import comb, factorial, prod
 from typing import Callable, Sequence
 
 import numpy as np
@@ -155,37 +155,44 @@ class Interpolation:
         d = self._check_degree(d)
         if d not in self._kernels:
             m = self.monomial_count(d)
-            mons = self.monomials(d)
-            order = np.array(sorted(range(m), key=mons.__getitem__), dtype=np.int64)
-            # Points until margin of them add nothing: rank E_N = min(N, HF(d)) for generic
-            # points, and a rank that stops growing before HF(d) needs margin points in a proper
-            # subvariety.  First guess: twice the largest HF(d - e_b) known (HF grows by less
-            # than that factor here), else START_POINTS; doubled while the rank keeps up; at most
-            # #monomials + margin points.
-            below = [self._hf[e] for e in (tuple(x - (i == b) for i, x in enumerate(d)) for b in range(len(d)))
-                     if e in self._hf]
-            count = min(m, 2 * max(below) if below else START_POINTS) + self.margin
-            while True:
-                if count * m > self.max_entries:
-                    raise TooLarge(d, count, m)
-                ech = modp.echelon(evaluation_matrix(self.points(count), d, self.p)[:, order], self.p)
-                if ech.rank <= count - self.margin:
-                    break
-                count = min(2 * count, m + self.margin)
+            ech, order, mons = self._echelon(d)
             Kp = ech.kernel()
-            K = np.zeros_like(Kp)
+            # stored compactly (a degree-8 kernel of n = 5 is 5600 x 6561): entries are < p
+            K = np.zeros(Kp.shape, dtype=np.uint16 if self.p < 1 << 16 else np.int32)
             K[:, order] = Kp
             # the kernel vector of a free column is zero beyond it (reduced echelon form)
             lead = order[np.setdiff1d(np.arange(m), ech.pivots)]
-            lex_rank = np.empty(m, dtype=np.int64)
-            lex_rank[order] = np.arange(m)
             self._kernels[d] = K
             self._lead_cols[d] = lead
-            self._lex_rank[d] = lex_rank
             self._leading[d] = {mons[c] for c in lead}
-            self._points_used[d] = count
-            self._hf[d] = ech.rank
         return self._kernels[d]
+
+    def _echelon(self, d: tuple[int, ...]) -> tuple[modp.Echelon, np.ndarray, list[tuple[int, ...]]]:
+        """The reduced echelon form of E_d (columns in lex order), the order, the monomials."""
+        m = self.monomial_count(d)
+        mons = self.monomials(d)
+        order = np.array(sorted(range(m), key=mons.__getitem__), dtype=np.int64)
+        # Points until margin of them add nothing: rank E_N = min(N, HF(d)) for generic
+        # points, and a rank that stops growing before HF(d) needs margin points in a proper
+        # subvariety.  First guess: twice the largest HF(d - e_b) known (HF grows by less
+        # than that factor here), else START_POINTS; doubled while the rank keeps up; at most
+        # #monomials + margin points.
+        below = [self._hf[e] for e in (tuple(x - (i == b) for i, x in enumerate(d)) for b in range(len(d)))
+                 if e in self._hf]
+        count = min(m, self._hf[d] if d in self._hf else 2 * max(below) if below else START_POINTS) + self.margin
+        while True:
+            if count * m > self.max_entries:
+                raise TooLarge(d, count, m)
+            ech = modp.echelon(evaluation_matrix(self.points(count), d, self.p)[:, order], self.p)
+            if ech.rank <= count - self.margin:
+                break
+            count = min(2 * count, m + self.margin)
+        self._points_used[d] = count
+        self._hf[d] = ech.rank
+        lex_rank = np.empty(m, dtype=np.int64)
+        lex_rank[order] = np.arange(m)
+        self._lex_rank[d] = lex_rank
+        return ech, order, mons
 
     def forget_below(self, total: int) -> None:
         """Drop the kernels of total degree below ``total`` (the generators in degree t need the
@@ -212,8 +219,11 @@ class Interpolation:
         return self._leading[d]
 
     def dim(self, d: Sequence[int]) -> int:
-        """dim J_d."""
-        return int(self.kernel(d).shape[0])
+        """dim J_d (from the rank alone when the kernel has not been needed)."""
+        d = self._check_degree(d)
+        if d not in self._hf:
+            self._echelon(d)
+        return self.monomial_count(d) - self._hf[d]
 
     def _shift_columns(self, d: tuple[int, ...], b: int, j: int) -> np.ndarray:
         """The column of x * m in E_d for each column m of E_(d - e_b), x the j-th variable of block b."""
@@ -333,16 +343,43 @@ def support_classes(n: int, total: int) -> list[tuple[tuple[int, ...], int]]:
     rigid multiview variety forgetting camera i is the rigid multiview variety of the others), so
     its generators are those of fewer cameras.  For generic cameras the counts are constant on
     the orbits of S_n (relabelling cameras) x Z/2 (swapping X and Y, which fixes the constraint),
-    so one representative per orbit is computed."""
-    reps: dict[tuple[int, ...], int] = {}
-    for d in multidegrees(2 * n, total):
-        a, b = d[:n], d[n:]
-        if any(a[i] + b[i] == 0 for i in range(n)):
+    so one representative per orbit is computed.
+
+    Enumerated as multisets of n pairs (a_i, b_i) != (0, 0) (cameras unordered): sorting the
+    pairs decreasingly gives the lex-largest arrangement, the larger of it and that of the
+    swapped pairs is the representative, and the orbit has n! / prod(multiplicities!) members,
+    twice as many when swapping gives a different multiset.  (Permuting all 2n-tuples costs
+    (2n)-compositions x n! x 2: 2 * 10^9 steps for n = 7.)"""
+    pairs = [(x, y) for x in range(total + 1) for y in range(total + 1 - x) if 0 < x + y <= total - (n - 1)]
+    out: list[tuple[tuple[int, ...], int]] = []
+    seen: set[tuple[int, ...]] = set()
+    for combo in itertools.combinations_with_replacement(pairs, n):
+        if sum(x + y for x, y in combo) != total:
             continue
-        rep = max(tuple(x[i] for i in perm) + tuple(y[i] for i in perm)
-                  for perm in itertools.permutations(range(n)) for x, y in ((a, b), (b, a)))
-        reps[rep] = reps.get(rep, 0) + 1
-    return sorted(reps.items(), reverse=True)
+        rep = class_representative(tuple(x for x, _ in combo) + tuple(y for _, y in combo))
+        if rep not in seen:
+            seen.add(rep)
+            out.append((rep, orbit_size(rep)))
+    return sorted(out, reverse=True)
+
+
+def class_representative(d: Sequence[int]) -> tuple[int, ...]:
+    """The lexicographically largest member of the orbit of d = (a_1..a_n | b_1..b_n) under
+    S_n x Z/2: the pairs (a_i, b_i), or the swapped pairs, sorted decreasingly."""
+    n = len(d) // 2
+    pairs = [(d[i], d[n + i]) for i in range(n)]
+    arrange = lambda ps: tuple(x for x, _ in ps) + tuple(y for _, y in ps)
+    return max(arrange(sorted(pairs, reverse=True)), arrange(sorted(((y, x) for x, y in pairs), reverse=True)))
+
+
+def orbit_size(d: Sequence[int]) -> int:
+    """The number of multidegrees in the orbit of d = (a_1..a_n | b_1..b_n) under S_n x Z/2."""
+    n = len(d) // 2
+    combo = [(d[i], d[n + i]) for i in range(n)]
+    orbit = factorial(n)
+    for c in set(combo):
+        orbit //= factorial(combo.count(c))
+    return orbit * (1 if sorted(combo) == sorted((y, x) for x, y in combo) else 2)
 
 
 # -- samplers -------------------------------------------------------------------------------

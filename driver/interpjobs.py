@@ -12,26 +12,45 @@ generators of total degree t that involve exactly k given cameras, and the row i
 sum_k binomial(n, k) nu_k(t) (generic cameras: every k-subset behaves like the first k).
 The cameras come from M2 (driver/m2/cameras.m2), so that every job sees the cameras of the
 elimination jobs with the same seed.
+
+Kind ``rm_class``, ``{"kind": "rm_class", "n": k, "seed": s, "field": p, "degree": [...]}``: the
+minimal generators of J_A in one multidegree (a class representative, 2k entries) for the cameras
+randomCameras(k, Seed => s): the unit of the distributed sweeps.  ``table2_row`` sums class
+results into Table 2's row for n cameras: nu_k(t) = sum over the classes of total degree t that
+involve all k cameras of count x orbit, and row(t) = sum_k binomial(n, k) nu_k(t).  Here nu_k
+comes from randomCameras(k, Seed => s) for every k (so the jobs for k cameras serve every row
+n >= k); each is one generic camera set, and generic k-subsets of n cameras behave alike.
 """
 
 from __future__ import annotations
 
 import time
-from typing import Any
+from functools import lru_cache
+from math import comb
+from typing import Any, Sequence
 
 import numpy as np
 
 from .errors import DriverError
-from .interp import Interpolation, TooLarge, generator_counts, rigid_sampler, support_classes, unlabeled_sampler
+from .interp import (Interpolation, TooLarge, generator_counts, orbit_size, rigid_sampler, support_classes,
+                     unlabeled_sampler)
 
 MODELS = ("unlabeled", "rigid", "table2")
 
 
 def cameras(n: int, seed: int, field: int) -> tuple[list[np.ndarray], str]:
     """randomCameras(n, Seed => seed) over ZZ/field, and the M2 version that drew them."""
+    A, version = _cameras(n, seed, field)
+    return [a.copy() for a in A], version
+
+
+@lru_cache(maxsize=64)
+def _cameras(n: int, seed: int, field: int) -> tuple[tuple[np.ndarray, ...], str]:
+    # cached per worker process: a sweep runs hundreds of class jobs on the same cameras, and
+    # each M2 start costs about a second
     from .m2run import run_script
     out = run_script("cameras.m2", {"n": n, "seed": seed, "field": field}, timeout=300)
-    return [np.array(a, dtype=np.int64) for a in out["cameras"]], out["m2_version"]
+    return tuple(np.array(a, dtype=np.int64) for a in out["cameras"]), out["m2_version"]
 
 
 def _skipped(skipped: list[TooLarge]) -> list[dict[str, Any]]:
@@ -73,7 +92,7 @@ def run_interp_job(spec: dict[str, Any]) -> dict[str, Any]:
         out.update({"sym2_gens": sum(s2.values()), "sym2_degrees": _tally(s2),
                     "new_gens": sum(new.values()), "new_degrees": _tally(new), "skipped": _skipped(skip2 + skip)})
     elif model == "table2":
-        out.update(_table2(A, field, seed, top))
+        out.update(_table2(field, seed, n, top))
     else:
         J = Interpolation(rigid_sampler(A, field), (3,) * (2 * n), field, seed=seed)
         c, skip = generator_counts(J, top)
@@ -83,30 +102,77 @@ def run_interp_job(spec: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _table2(A: list[np.ndarray], field: int, seed: int, top: int) -> dict[str, Any]:
-    from math import comb
-    n = len(A)
+def class_count(J: Interpolation, d: Sequence[int]) -> dict[str, Any]:
+    """The minimal generators of J in the multidegree d, with the sizes that produced them; a
+    piece over the memory cap is reported as skipped with its size."""
+    d = tuple(d)
+    row: dict[str, Any] = {"degree": _key(d), "total": sum(d), "orbit": orbit_size(d),
+                           "monomials": J.monomial_count(d)}
+    try:
+        row["count"] = J.generators(d)
+    except TooLarge as exc:
+        row["skipped"] = _skipped([exc])[0]
+        return row
+    row.update({"dim": J.dim(d), "points": J._points_used.get(d)})
+    return row
+
+
+def run_class_job(spec: dict[str, Any]) -> dict[str, Any]:
+    k, seed, field, degree = spec["n"], spec["seed"], spec["field"], spec["degree"]
+    if k < 2:
+        raise DriverError(f"rm_class job: expected n >= 2 cameras, got {k}")
+    if len(degree) != 2 * k or any(not isinstance(x, int) or isinstance(x, bool) or x < 0 for x in degree):
+        raise DriverError(f"rm_class job: expected a multidegree of {2 * k} nonnegative integers for n = {k}, "
+                          f"got {degree}")
+    t0 = time.monotonic()
+    A, version = cameras(k, seed, field)
+    J = Interpolation(rigid_sampler(A, field), (3,) * (2 * k), field, seed=seed)
+    out = class_count(J, degree)
+    out.update({"n": k, "seed": seed, "field": field, "margin": J.margin, "m2_version": version,
+                "interp_seconds": round(time.monotonic() - t0, 2)})
+    return out
+
+
+def class_specs(max_n: int, seed: int, field: int, totals: Sequence[int]) -> list[dict[str, Any]]:
+    """One rm_class job per class of multidegrees involving all k cameras, k = 2..max_n."""
+    return [{"kind": "rm_class", "n": k, "seed": seed, "field": field, "degree": list(rep)}
+            for k in range(2, max_n + 1) for t in totals for rep, _ in support_classes(k, t)]
+
+
+def table2_row(n: int, classes: Sequence[dict[str, Any]], totals: Sequence[int]) -> dict[str, Any]:
+    """Table 2's row for n cameras from class results (rm_class results of k <= n cameras):
+    generators by total degree, nu_k(t), the classes with generators, skipped pieces, and the
+    largest number of cameras a generator involves (Conjecture 6: two triples, so at most 6)."""
     nu: dict[str, dict[str, int]] = {}
-    classes: list[dict[str, Any]] = []
-    skipped: list[TooLarge] = []
-    for k in range(2, n + 1):
-        J = Interpolation(rigid_sampler(A[:k], field), (3,) * (2 * k), field, seed=seed)
-        nu[str(k)] = {}
-        for t in range(2, top + 1):
-            J.forget_below(t - 1)
-            total = 0
-            for rep, orbit in support_classes(k, t):
-                try:
-                    g = J.generators(rep)
-                except TooLarge as exc:
-                    skipped.append(exc)
-                    continue
-                total += g * orbit
-                if g:
-                    classes.append({"cameras": k, "class": _key(rep), "count": g, "orbit": orbit})
-            if total:
-                nu[str(k)][str(t)] = total
-    by_total = {str(t): sum(comb(n, int(k)) * v.get(str(t), 0) for k, v in nu.items()) for t in range(2, top + 1)}
+    found, skipped = [], []
+    for c in classes:
+        k = c["n"]
+        if k > n or c["total"] not in totals:
+            continue
+        if "skipped" in c:
+            skipped.append(c["skipped"])
+            continue
+        if c["count"]:
+            cell = nu.setdefault(str(k), {})
+            cell[str(c["total"])] = cell.get(str(c["total"]), 0) + c["count"] * c["orbit"]
+            found.append({"cameras": k, "class": c["degree"], "count": c["count"], "orbit": c["orbit"]})
+    by_total = {str(t): sum(comb(n, int(k)) * v.get(str(t), 0) for k, v in nu.items()) for t in totals}
     by_total = {t: c for t, c in by_total.items() if c}
-    return {"by_total_degree": by_total, "num_gens": sum(by_total.values()), "nu": nu, "classes": classes,
-            "skipped": _skipped(skipped)}
+    return {"by_total_degree": by_total, "num_gens": sum(by_total.values()), "nu": dict(sorted(nu.items())),
+            "classes": found, "skipped": skipped,
+            "max_cameras_involved": max((int(k) for k in nu), default=0),
+            "involving_all": sum(nu.get(str(n), {}).values()),
+            "totals": list(totals)}
+
+
+def _table2(field: int, seed: int, n: int, top: int) -> dict[str, Any]:
+    """Table 2's row for n cameras in one process (the sweeps run the classes as jobs)."""
+    classes = []
+    totals = list(range(2, top + 1))
+    for k in range(2, n + 1):
+        A, _ = cameras(k, seed, field)
+        J = Interpolation(rigid_sampler(A, field), (3,) * (2 * k), field, seed=seed)
+        for t in totals:
+            J.forget_below(t - 1)
+            classes += [dict(class_count(J, rep), n=k) for rep, _ in support_classes(k, t)]
+    return table2_row(n, classes, totals)

@@ -72,6 +72,11 @@ def _interp(spec: dict[str, Any]) -> Any:
     return run_interp_job(spec)
 
 
+def _class(spec: dict[str, Any]) -> Any:
+    from .interpjobs import run_class_job
+    return run_class_job(spec)
+
+
 KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("rm", {"n": int, "seed": int, "field": int}, "rm_tables.m2", _rm_to_m2, _rm_split),
     Kind("rm_section4", {"seed": int, "field": int, "parts": list}, "rm_tables.m2", _section4_to_m2,
@@ -82,6 +87,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("fel", {"scenario": str, "seed": int, "count": int}, batchable=False, python=_fel),
     Kind("rm_interp", {"model": str, "n": int, "seed": int, "field": int, "max_total": int}, batchable=False,
          python=_interp),
+    Kind("rm_class", {"n": int, "seed": int, "field": int, "degree": list}, batchable=False, python=_class),
 ]}
 
 

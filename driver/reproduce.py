@@ -11,6 +11,7 @@ from typing import Any
 from . import REPO_ROOT
 from .errors import DriverError
 from .executors import make_executor
+from .interpjobs import class_specs, table2_row
 from .m2run import m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
 from .provenance import code_version, provenance
@@ -52,14 +53,16 @@ FEL_SPECS: dict[str, dict[str, Any]] = {
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
               "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
-              "example14_interp": {"max_total": 6, "seeds": [1]}, "table2_interp": {"3": [1]},
+              "example14_interp": {"max_total": 6, "seeds": [1]},
+              "table2_classes": {"max_n": 7, "seeds": [1], "totals": list(range(2, 9))},
               "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
              "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)),
              "example14_seeds": list(range(1, 51)),
              "example14_interp": {"max_total": 6, "seeds": list(range(1, 51))},
-             "table2_interp": {"3": [1, 2, 3], "4": [1, 2, 3], "5": [1, 2, 3]},
+             "table2_classes": {"max_n": 7, "seeds": [1, 2, 3], "totals": list(range(2, 9))},
+             "degree9_classes": {"max_n": 5, "seeds": [1]},
              "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
 }
 
@@ -115,12 +118,37 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
         for seed in e14i["seeds"]:
             specs.append({"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": seed, "field": field,
                           "max_total": e14i["max_total"]})
-    # Table 2 by interpolation, total degree <= 8 (no elimination; driver/interpjobs.py)
-    for nk, seeds in cfg.get("table2_interp", {}).items():
-        for seed in seeds:
-            specs.append({"kind": "rm_interp", "model": "table2", "n": int(nk), "seed": seed, "field": field,
-                          "max_total": 8})
+    # Table 2 and Conjecture 6 by interpolation (no elimination; driver/interpjobs.py): one job per
+    # class of multidegrees involving all k cameras, k = 2..max_n, total degree <= 8; in the full
+    # profile also total degree 9 for k <= 5
+    t2 = cfg.get("table2_classes")
+    if t2:
+        for seed in t2["seeds"]:
+            specs += class_specs(t2["max_n"], seed, field, t2["totals"])
+    d9 = cfg.get("degree9_classes")
+    if d9:
+        for seed in d9["seeds"]:
+            specs += class_specs(d9["max_n"], seed, field, [9])
     return specs
+
+
+def assemble_classes(by_seed: dict[int, list[tuple[dict[str, Any], Any]]]) -> dict[str, Any]:
+    """Table 2's rows (total degree <= 8) and the degree-9 check from the rm_class jobs, per seed:
+    a row for n cameras only when every class job of k <= n cameras for that seed has a result
+    (rec is None otherwise)."""
+    out: dict[str, Any] = {}
+    for seed, jobs in by_seed.items():
+        for label, totals in (("", list(range(2, 9))), ("_degree9", [9])):
+            mine = [(spec, res) for spec, res in jobs if sum(spec["degree"]) in totals]
+            for n in range(2, max((spec["n"] for spec, _ in mine), default=1) + 1):
+                part = [(spec, res) for spec, res in mine if spec["n"] <= n]
+                if any(res is None for _, res in part):
+                    continue
+                row = table2_row(n, [res for _, res in part], totals)
+                row["jobs"] = len(part)
+                row["interp_seconds"] = round(sum(res["interp_seconds"] for _, res in part), 1)
+                out.setdefault(f"n{n}{label}", {})[str(seed)] = row
+    return out
 
 
 def dv_jobs(profile: str) -> list[dict[str, Any]]:
@@ -160,21 +188,27 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
         return {k: aggregate(v) for k, v in by.items()}, sorted(fel_seeds)
     computed: dict[str, Any] = {}
     seeds: set[int] = set()
+    classes: dict[int, list[tuple[dict[str, Any], Any]]] = {}
     for spec in specs:
         rec = store.get(spec)
-        if rec is None or rec.status != "done" or rec.code != code:
+        ok = rec is not None and rec.status == "done" and rec.code == code
+        if spec["kind"] == "rm_class":
+            classes.setdefault(spec["seed"], []).append((spec, rec.result if ok else None))
+        if not ok:
             continue
         computed.setdefault("m2_version", rec.m2_version)
         computed["field"] = f"ZZ/{spec['field']}" if spec["field"] else "QQ"
         if spec["kind"] == "rm":
             computed.setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
             seeds.add(spec["seed"])
-        elif spec["kind"] == "rm_interp" and spec["model"] == "table2":
-            computed.setdefault("interp", {}).setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
+        elif spec["kind"] == "rm_class":
+            continue
         elif spec["kind"] == "rm_interp":
             computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {})["example14_interp"] = rec.result
         else:
             computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {}).update(rec.result)
+    if classes:
+        computed["interp"] = assemble_classes(classes)
     return computed, sorted(seeds)
 
 
@@ -184,8 +218,10 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
     by_place.update({f"section4/{s['seed']}": s for s in specs if s["kind"] == "rm_section4"})
     by_place.update({f"section4/{s['seed']}/example14_interp": s for s in specs
                      if s["kind"] == "rm_interp" and s["model"] == "unlabeled"})
-    by_place.update({f"interp/n{s['n']}/{s['seed']}": s for s in specs
-                     if s["kind"] == "rm_interp" and s["model"] == "table2"})
+    # a row by interpolation comes from many class jobs; its one-process equivalent recomputes it
+    by_place.update({f"interp/n{n}/{s['seed']}": {"kind": "rm_interp", "model": "table2", "n": n, "seed": s["seed"],
+                                                   "field": s["field"], "max_total": 8}
+                     for s in specs if s["kind"] == "rm_class" for n in range(s["n"], 8)})
 
     def command_for(where: str) -> str | None:
         parts = where.split("/")
@@ -289,8 +325,54 @@ def append_conjecture6(page: Path, computed: dict[str, Any]) -> None:
         totals = sorted({r["num_gens"] for r in rows})
         lines.append(f"| {key[1:]} | {formula} | {', '.join(map(str, totals))} ({len(rows)} seeds) | "
                      f"{'✓' if totals == [formula] else '✗'} |")
+    lines += conjecture6_interp_lines(computed)
     text = page.read_text()
     page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n\n## Provenance", 1))
+
+
+def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
+    """The rows by interpolation (n up to 7), and their validation: for the same cameras
+    (randomCameras(n, Seed => s)), the count of every class involving all n cameras equals the
+    count of the eliminated ideal's minimal generators in that class."""
+    from .interp import class_representative
+    interp = computed.get("interp", {})
+    lines: list[str] = []
+    rows = sorted((k for k in interp if k[1:].isdigit()), key=lambda k: int(k[1:]))
+    if rows:
+        lines += ["", "### By interpolation (driver/interp.py, one job per class of multidegrees)", "",
+                  "| n | seed | by total degree | total | most cameras in a generator | all n cameras | jobs | CPU s |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for key in rows:
+            for seed, row in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
+                degs = ", ".join(f"{t}: {c}" for t, c in row["by_total_degree"].items())
+                lines.append(f"| {key[1:]} | {seed} | {degs} | {row['num_gens']} | {row['max_cameras_involved']} | "
+                             f"{row['involving_all']} | {row['jobs']} | {row['interp_seconds']} |")
+        for key in sorted(k for k in interp if k.endswith("_degree9")):
+            for seed, row in interp[key].items():
+                lines.append(f"\nTotal degree 9, n = {key[1:].split('_')[0]}, seed {seed}: {row['num_gens']} minimal "
+                             f"generators ({row['jobs']} class jobs, {row['interp_seconds']} CPU s"
+                             + (f", {len(row['skipped'])} pieces skipped over the memory cap" if row["skipped"] else "")
+                             + ").")
+        lines += ["", "Limits: the ranks are probabilistic (20 points beyond each rank, one prime 32003), one random "
+                  "camera set per number of cameras, and only the total degrees listed are examined: evidence for "
+                  "Conjecture 6, not a proof.", "",
+                  "#### Validation against elimination (same cameras)", "",
+                  "| n | seed | classes involving all n cameras | interpolation = elimination |", "|---|---|---|---|"]
+        for key in rows:
+            for seed, row in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
+                elim = computed.get(key, {}).get(seed)
+                if elim is None or "classes" not in elim:
+                    continue
+                n = int(key[1:])
+                ours = {c["class"]: c["count"] for c in row["classes"] if c["cameras"] == n}
+                theirs = {}
+                for cls, count in elim["classes"]["counts"].items():
+                    d = tuple(int(ch) for ch in cls)
+                    if all(d[i] + d[n + i] for i in range(n)):
+                        theirs["".join(map(str, class_representative(d)))] = count
+                same = ours == theirs
+                lines.append(f"| {n} | {seed} | {len(theirs)} with generators | {'✓' if same else '✗ ' + str(ours) + ' vs ' + str(theirs)} |")
+    return lines
 
 
 def append_betti_tables(page: Path, computed: dict[str, Any]) -> None:

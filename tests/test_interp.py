@@ -187,3 +187,55 @@ def test_points_are_adaptive_and_kernels_forgotten(n2):
     fresh.forget_below(8)
     assert not any(sum(e) < 8 for e in fresh._kernels)
     assert fresh.generators(d) == before == 9
+
+
+def test_class_jobs_sum_to_table2_rows():
+    """The class jobs (kind rm_class, through run_batch as the executors run them) give Table 2's
+    row n = 2 (11) in total degree <= 8 and the row n = 3 up to total degree 7 (6, 2, 1, 24; the
+    reproduction does degree 8), the one-process job (model table2) gives the same n = 2 row, and
+    the class results are reproducible."""
+    from driver.interpjobs import class_specs, table2_row
+    from driver.jobs import run_batch
+    specs = class_specs(2, 1, P, range(2, 9)) + [s for s in class_specs(3, 1, P, range(2, 8)) if s["n"] == 3]
+    outs = [o for s in specs for o in run_batch([s])]
+    assert all(o["status"] == "done" for o in outs)
+    res = [o["result"] for o in outs]
+    two, three = table2_row(2, res, range(2, 9)), table2_row(3, res, range(2, 8))
+    assert (two["by_total_degree"], two["num_gens"]) == ({"2": 2, "8": 9}, 11)
+    assert three["by_total_degree"] == {"2": 6, "3": 2, "6": 1, "7": 24} and three["num_gens"] == 33
+    assert three["max_cameras_involved"] == 3 and three["involving_all"] == 2 + 1 + 24
+    assert run_interp_job({"model": "table2", "n": 2, "seed": 1, "field": P, "max_total": 8})["num_gens"] == 11
+    again = run_batch([specs[-1]])[0]["result"]
+    assert {k: v for k, v in again.items() if k != "interp_seconds"} == \
+        {k: v for k, v in res[-1].items() if k != "interp_seconds"}
+
+
+def test_class_job_bad_input():
+    from driver.jobs import run_batch
+    bad = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": P, "degree": [1, 1, 0]}])[0]
+    assert bad["status"] == "failed" and "multidegree of 4 nonnegative integers" in bad["error"]
+    neg = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": P, "degree": [1, -1, 0, 0]}])[0]
+    assert neg["status"] == "failed" and "nonnegative" in neg["error"]
+    small = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": 101, "degree": [1, 1, 0, 0]}])[0]
+    assert small["status"] == "failed" and "too small for the sampling" in small["error"]
+
+
+def test_support_classes_match_the_brute_force_orbits():
+    """The classes by multisets of pairs equal the orbits of S_n x Z/2 on all multidegrees."""
+    import itertools
+
+    def brute(n, total):
+        reps: dict = {}
+        for d in interp.multidegrees(2 * n, total):
+            a, b = d[:n], d[n:]
+            if any(a[i] + b[i] == 0 for i in range(n)):
+                continue
+            rep = max(tuple(x[i] for i in perm) + tuple(y[i] for i in perm)
+                      for perm in itertools.permutations(range(n)) for x, y in ((a, b), (b, a)))
+            reps[rep] = reps.get(rep, 0) + 1
+        return sorted(reps.items(), reverse=True)
+    for n in (2, 3, 4):
+        for t in range(1, 9):
+            assert interp.support_classes(n, t) == brute(n, t)
+    assert all(interp.orbit_size(r) == o for r, o in interp.support_classes(5, 8))
+    assert [len(interp.support_classes(7, t)) for t in (7, 8)] == [4, 11]

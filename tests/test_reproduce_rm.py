@@ -1,8 +1,10 @@
 """The RM sweep's specs and where their results land (driver/reproduce.py): the interpolation
-jobs of Example 14 and Table 2 next to the elimination jobs, as the paper cells expect."""
+jobs of Example 14 and the class jobs of Table 2 / Conjecture 6 next to the elimination jobs,
+as the paper cells expect."""
 
 from __future__ import annotations
 
+from driver.interp import support_classes
 from driver.provenance import code_version
 from driver.reproduce import assemble, recompute_command, rm_jobs
 from driver.store import Store
@@ -11,32 +13,72 @@ from driver.store import Store
 def test_quick_rm_specs_include_the_interpolation_jobs():
     specs = rm_jobs("quick")
     interp = [s for s in specs if s["kind"] == "rm_interp"]
-    assert {(s["model"], s["n"]) for s in interp} == {("unlabeled", 2), ("table2", 3)}
-    assert all(s["field"] == 32003 for s in interp)
+    assert {(s["model"], s["n"]) for s in interp} == {("unlabeled", 2)}
+    classes = [s for s in specs if s["kind"] == "rm_class"]
+    # every class of multidegrees involving all k cameras, k = 2..7, total degree 2..8, seed 1
+    assert len(classes) == sum(len(support_classes(k, t)) for k in range(2, 8) for t in range(2, 9))
+    assert {s["seed"] for s in classes} == {1} and all(len(s["degree"]) == 2 * s["n"] for s in classes)
+    assert all(s["field"] == 32003 for s in interp + classes)
     full = rm_jobs("full")
-    assert {s["n"] for s in full if s["kind"] == "rm_interp" and s["model"] == "table2"} == {3, 4, 5}
+    full_classes = [s for s in full if s["kind"] == "rm_class"]
+    assert {s["seed"] for s in full_classes} == {1, 2, 3}
+    assert {s["n"] for s in full_classes if sum(s["degree"]) == 9} == {2, 3, 4, 5}
     assert sum(1 for s in full if s["kind"] == "rm_interp" and s["model"] == "unlabeled") == 50
     # Proposition 12 runs for the extra Example 14 seeds too
     assert any(s["kind"] == "rm_section4" and s["seed"] == 2 and "proposition12" in s["parts"] for s in specs)
 
 
+def _class_result(spec, count):
+    from driver.interp import orbit_size
+    d = spec["degree"]
+    return {"n": spec["n"], "degree": "".join(map(str, d)), "total": sum(d), "orbit": orbit_size(d),
+            "count": count, "interp_seconds": 0.5}
+
+
 def test_assemble_places_results_for_the_paper_cells(tmp_path):
     specs = [{"kind": "rm_section4", "seed": 1, "field": 32003, "parts": ["example14"]},
-             {"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": 1, "field": 32003, "max_total": 6},
-             {"kind": "rm_interp", "model": "table2", "n": 3, "seed": 1, "field": 32003, "max_total": 8}]
+             {"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": 1, "field": 32003, "max_total": 6}]
+    # the n = 2 classes of total degree 2 and 8 that carry generators, the rest with none
+    pair = [{"kind": "rm_class", "n": 2, "seed": 1, "field": 32003, "degree": list(rep)}
+            for t in range(2, 9) for rep, _ in support_classes(2, t)]
+    triple = [{"kind": "rm_class", "n": 3, "seed": 1, "field": 32003, "degree": list(rep)}
+              for t in range(2, 9) for rep, _ in support_classes(3, t)]
+    counts = {"1100": 1, "2222": 9}
     code = code_version()
     with Store(tmp_path / "s.sqlite") as store:
         store.record("rm-quick", specs[0], "done", result={"example14": {"sym2_gens": 7}}, code=code)
         store.record("rm-quick", specs[1], "done", result={"new_gens": 9}, code=code)
-        store.record("rm-quick", specs[2], "done", result={"num_gens": 177}, code=code)
-        # a result of other code does not count
-        stale = dict(specs[2], seed=2)
-        store.record("rm-quick", stale, "done", result={"num_gens": 0}, code="other")
-        computed, _ = assemble("rm", specs + [stale], store)
+        for s in pair:
+            key = "".join(map(str, s["degree"]))
+            store.record("rm-quick", s, "done", result=_class_result(s, counts.get(key, 0)), code=code)
+        # the three-camera classes: one of another code version, so no n = 3 row
+        for i, s in enumerate(triple):
+            store.record("rm-quick", s, "done", result=_class_result(s, 0), code=code if i else "other")
+        computed, _ = assemble("rm", specs + pair + triple, store)
     assert computed["section4"]["1"]["example14"] == {"sym2_gens": 7}
     assert computed["section4"]["1"]["example14_interp"] == {"new_gens": 9}
-    assert computed["interp"]["n3"] == {"1": {"num_gens": 177}}
-    command_for = recompute_command("rm", specs)
-    assert '"model":"table2"' in command_for("interp/n3/1/num_gens")
+    row = computed["interp"]["n2"]["1"]
+    # (1,1,0,0) has orbit 2 (swapping u and v), (2,2,2,2) orbit 1: Proposition 1's 2 + 9
+    assert row["by_total_degree"] == {"2": 2, "8": 9} and row["num_gens"] == 11 and row["involving_all"] == 11
+    assert "n3" not in computed["interp"]
+    command_for = recompute_command("rm", specs + pair)
+    assert '"model":"table2"' in command_for("interp/n2/1/num_gens")
     assert '"model":"unlabeled"' in command_for("section4/1/example14_interp/new_gens")
     assert '"rm_section4"' in command_for("section4/1/example14/sym2_gens")
+
+
+def test_conjecture6_section_validates_classes_against_elimination():
+    """The interpolation rows are listed, and each full-support class count is compared with the
+    eliminated ideal's class counts for the same n and seed (an elimination class is mapped to
+    its orbit representative; classes missing on one side count as zero)."""
+    from driver.reproduce import conjecture6_interp_lines
+    row = {"by_total_degree": {"2": 2, "8": 9}, "num_gens": 11, "max_cameras_involved": 2, "involving_all": 11,
+           "jobs": 110, "interp_seconds": 3.0, "skipped": [],
+           "classes": [{"cameras": 2, "class": "1100", "count": 1, "orbit": 2},
+                       {"cameras": 2, "class": "2222", "count": 9, "orbit": 1}]}
+    # the paper prints (0,0,1,1) for the v-side bilinear form: same orbit as (1,1,0,0)
+    agree = {"n2": {"1": {"classes": {"counts": {"0011": 1, "2222": 9}}}}, "interp": {"n2": {"1": row}}}
+    text = "\n".join(conjecture6_interp_lines(agree))
+    assert "| 2 | 1 | 2: 2, 8: 9 | 11 | 2 | 11 | 110 | 3.0 |" in text and "| 2 | 1 | 2 with generators | ✓ |" in text
+    differ = {"n2": {"1": {"classes": {"counts": {"1100": 1, "2222": 8}}}}, "interp": {"n2": {"1": row}}}
+    assert "✗" in "\n".join(conjecture6_interp_lines(differ))

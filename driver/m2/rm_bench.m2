@@ -2,7 +2,8 @@
 -- form, against the one-stage elimination in that form ("Sparse") and plain elimination (the
 -- paper's Listing 1), same cameras, same run.
 --   M2 --script driver/m2/rm_bench.m2 SPEC.json OUT.json
---   SPEC: {"cases": [[n, p, baseline], ...]}   p = 0 for QQ; baseline false skips plain elimination
+--   SPEC: {"cases": [[n, p, baseline], ...], "one_stage": true}   p = 0 for QQ; baseline false skips
+--   plain elimination, "one_stage": false the one-stage elimination
 -- CPU milliseconds as integers (M2 1.21's JSON writes RR without a leading zero).
 
 needsPackage "JSON";
@@ -23,10 +24,12 @@ rows = apply(spec#"cases", c -> (
     if n <= 3 then (
         (J, t) := ms(() -> rigidMultiviewIdeal(A));   -- cached elimination, so this is the map back
         row#"ms_map_back" = t);
-    -- the one-stage elimination in the same normal form (Strategy "Sparse")
-    (J1, t1) := ms(() -> rigidMultiviewIdeal(A, ImageCoordinates => "Normalized", Strategy => "Sparse"));
-    row#"ms_one_stage" = t1;
-    row#"one_stage_equal" = (J1 == Jn);
+    -- the one-stage elimination in the same normal form (Strategy "Sparse"), unless the spec
+    -- says "one_stage": false
+    if not (spec#?"one_stage" and not spec#"one_stage") then (
+        (J1, t1) := ms(() -> rigidMultiviewIdeal(A, ImageCoordinates => "Normalized", Strategy => "Sparse"));
+        row#"ms_one_stage" = t1;
+        row#"one_stage_equal" = (J1 == Jn));
     if baseline then (
         (Je, te) := ms(() -> rigidMultiviewIdeal(A, Strategy => "Eliminate"));
         row#"ms_eliminate" = te;
