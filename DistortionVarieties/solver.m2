@@ -34,8 +34,10 @@ installMethod(fELambdaGenerators, o -> () -> (
     I := minors(3, M) + minors(2, M_{3, 4});
     sort(flatten entries mingens I, f -> (first degree f, f))))
 
--- the coefficient row c(U_1, U_2) of (9), for a correspondence {u1, v1, u2, v2}: image point
--- (u1, v1) in the camera with unknown focal length, (u2, v2) in the distorted camera
+-- the coefficient row c(U_1, U_2) of (9), for a correspondence {u1, v1, u2, v2}: (u1, v1) is the
+-- point in the distorted camera (it enters through (u1, v1, 1, u1^2 + v1^2), the lift by the
+-- column y_i3 = lambda x_i3), (u2, v2) the point in the camera with unknown focal length (the row
+-- side of (u2, v2, 1)^T F)
 correspondenceRow = p -> (
     (u1, v1, u2, v2) := toSequence p;
     n1 := u1^2 + v1^2;
