@@ -42,7 +42,7 @@ test-python: deps
 
 reproduce-tables: deps
 	$(PYTHON) -m driver reproduce --paper dv --profile $(PROFILE)
-	$(PYTHON) -m driver reproduce --paper rm --profile $(PROFILE)
+	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver reproduce --paper rm --profile $(PROFILE)
 	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver reproduce --paper fel --profile $(PROFILE)
 
 bench: deps

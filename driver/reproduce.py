@@ -53,7 +53,7 @@ FEL_SPECS: dict[str, dict[str, Any]] = {
 RM_SPECS: dict[str, dict[str, Any]] = {
     "quick": {"field": 32003, "seeds": {"2": [1, 2, 3, 4, 5], "3": [1], "4": [1]}, "betti3": True,
               "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
-              "example14_interp": {"max_total": 6, "seeds": [1]},
+              "example14_interp": {"max_total": 5, "seeds": [1]},
               "table2_classes": {"max_n": 7, "seeds": [1], "totals": list(range(2, 9))},
               "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
@@ -330,11 +330,19 @@ def append_conjecture6(page: Path, computed: dict[str, Any]) -> None:
     page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n\n## Provenance", 1))
 
 
+def paper_class(d: tuple[int, ...]) -> tuple[int, ...]:
+    """The paper's class of a multidegree (RigidMultiview's classRepresentative): cameras permuted
+    independently on the u and v sides, u and v swapped; the lex-largest member."""
+    n = len(d) // 2
+    a, b = tuple(sorted(d[:n], reverse=True)), tuple(sorted(d[n:], reverse=True))
+    return max(a + b, b + a)
+
+
 def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
     """The rows by interpolation (n up to 7), and their validation: for the same cameras
     (randomCameras(n, Seed => s)), the count of every class involving all n cameras equals the
     count of the eliminated ideal's minimal generators in that class."""
-    from .interp import class_representative
+    from .interp import support_classes
     interp = computed.get("interp", {})
     lines: list[str] = []
     rows = sorted((k for k in interp if k[1:].isdigit()), key=lambda k: int(k[1:]))
@@ -364,14 +372,23 @@ def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
                 if elim is None or "classes" not in elim:
                     continue
                 n = int(key[1:])
-                ours = {c["class"]: c["count"] for c in row["classes"] if c["cameras"] == n}
-                theirs = {}
-                for cls, count in elim["classes"]["counts"].items():
-                    d = tuple(int(ch) for ch in cls)
-                    if all(d[i] + d[n + i] for i in range(n)):
-                        theirs["".join(map(str, class_representative(d)))] = count
-                same = ours == theirs
-                lines.append(f"| {n} | {seed} | {len(theirs)} with generators | {'✓' if same else '✗ ' + str(ours) + ' vs ' + str(theirs)} |")
+                if not elim["classes"].get("constant_on_orbits"):
+                    lines.append(f"| {n} | {seed} | - | not comparable: the elimination's counts are not constant "
+                                 "on the paper's classes |")
+                    continue
+                found = {c["class"]: c["count"] for c in row["classes"] if c["cameras"] == n}
+                # the elimination reports one count per paper class (orbits of S_n x S_n x Z/2, the
+                # count constant on each); each of our classes (S_n x Z/2) lies in one of them
+                ours, theirs = {}, {}
+                for t in row["totals"]:
+                    for rep, _ in support_classes(n, t):
+                        key_ = "".join(map(str, rep))
+                        ours[key_] = found.get(key_, 0)
+                        theirs[key_] = elim["classes"]["counts"].get("".join(map(str, paper_class(rep))), 0)
+                bad = {k: (ours[k], theirs[k]) for k in ours if ours[k] != theirs[k]}
+                nonzero = sum(1 for v in ours.values() if v)
+                lines.append(f"| {n} | {seed} | {len(ours)} ({nonzero} with generators) | "
+                             + ("✓" if not bad else "✗ (ours, elimination): " + str(bad)) + " |")
     return lines
 
 

@@ -68,17 +68,20 @@ def test_assemble_places_results_for_the_paper_cells(tmp_path):
 
 
 def test_conjecture6_section_validates_classes_against_elimination():
-    """The interpolation rows are listed, and each full-support class count is compared with the
-    eliminated ideal's class counts for the same n and seed (an elimination class is mapped to
-    its orbit representative; classes missing on one side count as zero)."""
-    from driver.reproduce import conjecture6_interp_lines
+    """The interpolation rows are listed, and the count of every class involving all n cameras
+    (zero when not listed) is compared with the eliminated ideal's count for the paper's class
+    containing it (cameras permuted independently on the u and v sides)."""
+    from driver.reproduce import conjecture6_interp_lines, paper_class
+    assert paper_class((2, 2, 0, 2, 0, 2)) == (2, 2, 0, 2, 2, 0) and paper_class((0, 0, 1, 1)) == (1, 1, 0, 0) and paper_class((0, 1, 1, 0)) == (1, 0, 1, 0)
     row = {"by_total_degree": {"2": 2, "8": 9}, "num_gens": 11, "max_cameras_involved": 2, "involving_all": 11,
-           "jobs": 110, "interp_seconds": 3.0, "skipped": [],
+           "jobs": 110, "interp_seconds": 3.0, "skipped": [], "totals": [2, 8],
            "classes": [{"cameras": 2, "class": "1100", "count": 1, "orbit": 2},
                        {"cameras": 2, "class": "2222", "count": 9, "orbit": 1}]}
-    # the paper prints (0,0,1,1) for the v-side bilinear form: same orbit as (1,1,0,0)
-    agree = {"n2": {"1": {"classes": {"counts": {"0011": 1, "2222": 9}}}}, "interp": {"n2": {"1": row}}}
+    agree = {"n2": {"1": {"classes": {"constant_on_orbits": True, "counts": {"1100": 1, "2222": 9}}}},
+             "interp": {"n2": {"1": row}}}
     text = "\n".join(conjecture6_interp_lines(agree))
-    assert "| 2 | 1 | 2: 2, 8: 9 | 11 | 2 | 11 | 110 | 3.0 |" in text and "| 2 | 1 | 2 with generators | ✓ |" in text
-    differ = {"n2": {"1": {"classes": {"counts": {"1100": 1, "2222": 8}}}}, "interp": {"n2": {"1": row}}}
-    assert "✗" in "\n".join(conjecture6_interp_lines(differ))
+    assert "| 2 | 1 | 2: 2, 8: 9 | 11 | 2 | 11 | 110 | 3.0 |" in text
+    assert "| 2 | 1 | 42 (2 with generators) | ✓ |" in text
+    differ = {"n2": {"1": {"classes": {"constant_on_orbits": True, "counts": {"1100": 1, "2222": 8}}}},
+              "interp": {"n2": {"1": row}}}
+    assert "✗ (ours, elimination): {'2222': (9, 8)}" in "\n".join(conjecture6_interp_lines(differ))
