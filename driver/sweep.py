@@ -42,22 +42,35 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
     batches = make_batches(pending, batch_size)
     bar = _progress(len(unique), len(done), label or sweep, progress)
     futures = {executor.submit(run_batch, b, timeout, memory_mb): b for b in batches}
+
+    def record(outcomes: list[dict[str, Any]]) -> None:
+        for o in outcomes:
+            store.record(sweep, o["spec"], o["status"], result=o["result"], reason=o["reason"],
+                         error=o["error"], seconds=o["seconds"], m2_version=o["m2_version"], code=code)
+            if o["status"] == "done":
+                stats.done += 1
+            else:
+                stats.failed += 1
+        bar.update(len(outcomes))
+
+    lost: list[tuple[list[dict[str, Any]], Exception]] = []
     try:
         for fut in as_completed(futures):
-            batch = futures[fut]
             try:
-                outcomes = fut.result()
-            except Exception as exc:  # the worker died or the executor broke: record, never lose
-                outcomes = [outcome(s, "failed", reason="worker", error=f"{type(exc).__name__}: {exc}")
-                            for s in batch]
-            for o in outcomes:
-                store.record(sweep, o["spec"], o["status"], result=o["result"], reason=o["reason"],
-                             error=o["error"], seconds=o["seconds"], m2_version=o["m2_version"], code=code)
-                if o["status"] == "done":
-                    stats.done += 1
-                else:
-                    stats.failed += 1
-            bar.update(len(outcomes))
+                record(fut.result())
+            except Exception as exc:  # the worker died or the executor broke: retried below
+                lost.append((futures[fut], exc))
+        # A dying worker takes the jobs queued on it along (Dask: "Lost all workers"), so each job
+        # of a lost batch gets one more run, alone, one at a time; a job that kills its worker again
+        # (or an executor that is broken, like a local pool after a crash) is recorded as failed.
+        for batch, exc in lost:
+            for s in batch:
+                try:
+                    outs = executor.submit(run_batch, [s], timeout, memory_mb).result()
+                except Exception as again:  # noqa: BLE001 - recorded with its reason, never lost
+                    outs = [outcome(s, "failed", reason="worker",
+                                    error=f"{type(again).__name__}: {again} (first: {type(exc).__name__}: {exc})")]
+                record(outs)
     finally:
         bar.close()
     return stats
