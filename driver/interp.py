@@ -27,7 +27,7 @@ here: 9 for that piece), is the rank of S modulo T, found from r = dim J_d - L +
 combinations of all the rows of S: reduced by T (triangular, block by block), their rank is
 rank(S mod T) unless a random r x rank matrix over ZZ/p loses rank, probability about p^-margin.
 The random combinations are formed block of rows by block of rows (R_s K_s for each shifted
-kernel), never S itself.  Both parts together: 3 s instead of 493 s for that piece.
+kernel), never S itself.  For that piece: 0.6 s instead of 493 s.
 
 This is evidence, not proof: one random point set over one prime, and only the degrees examined.
 Why by hand: no package computes graded pieces of an ideal from points (M2's ``points`` works
@@ -107,9 +107,8 @@ class Interpolation:
     margin: int = 20
     max_entries: int = 60_000_000
     _kernels: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
-    _leading: dict[tuple[int, ...], set[tuple[int, ...]]] = field(default_factory=dict, repr=False)
     _lead_cols: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
-    _lex_rank: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
+    _orders: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
     _points_used: dict[tuple[int, ...], int] = field(default_factory=dict, repr=False)
     _hf: dict[tuple[int, ...], int] = field(default_factory=dict, repr=False)
     _pool: list[np.ndarray] | None = field(default=None, repr=False)
@@ -150,12 +149,13 @@ class Interpolation:
     def kernel(self, d: Sequence[int]) -> np.ndarray:
         """A basis of J_d: rows of coefficients over the monomials of degree d.  The elimination
         runs with the columns in increasing lex order, so that the free columns are the leading
-        monomials of J_d (``leading``): a kernel vector of the reduced echelon form is nonzero
+        monomials of J_d (used by ``shift_rank``): a kernel vector of the reduced echelon form is nonzero
         only at its free column and at pivots to the left of it."""
         d = self._check_degree(d)
         if d not in self._kernels:
             m = self.monomial_count(d)
-            ech, order, mons = self._echelon(d)
+            ech = self._echelon(d)
+            order = self._lex_order(d)
             Kp = ech.kernel()
             # stored compactly (a degree-8 kernel of n = 5 is 5600 x 6561): entries are < p
             K = np.zeros(Kp.shape, dtype=np.uint16 if self.p < 1 << 16 else np.int32)
@@ -164,14 +164,19 @@ class Interpolation:
             lead = order[np.setdiff1d(np.arange(m), ech.pivots)]
             self._kernels[d] = K
             self._lead_cols[d] = lead
-            self._leading[d] = {mons[c] for c in lead}
         return self._kernels[d]
 
-    def _echelon(self, d: tuple[int, ...]) -> tuple[modp.Echelon, np.ndarray, list[tuple[int, ...]]]:
-        """The reduced echelon form of E_d (columns in lex order), the order, the monomials."""
+    def _lex_order(self, d: tuple[int, ...]) -> np.ndarray:
+        """The columns of E_d (monomials of degree d) in increasing lex order."""
+        if d not in self._orders:
+            mons = self.monomials(d)
+            self._orders[d] = np.array(sorted(range(len(mons)), key=mons.__getitem__), dtype=np.int64)
+        return self._orders[d]
+
+    def _echelon(self, d: tuple[int, ...]) -> modp.Echelon:
+        """The reduced echelon form of E_d with its columns in lex order."""
         m = self.monomial_count(d)
-        mons = self.monomials(d)
-        order = np.array(sorted(range(m), key=mons.__getitem__), dtype=np.int64)
+        order = self._lex_order(d)
         # Points until margin of them add nothing: rank E_N = min(N, HF(d)) for generic
         # points, and a rank that stops growing before HF(d) needs margin points in a proper
         # subvariety.  First guess: twice the largest HF(d - e_b) known (HF grows by less
@@ -189,34 +194,25 @@ class Interpolation:
             count = min(2 * count, m + self.margin)
         self._points_used[d] = count
         self._hf[d] = ech.rank
-        lex_rank = np.empty(m, dtype=np.int64)
-        lex_rank[order] = np.arange(m)
-        self._lex_rank[d] = lex_rank
-        return ech, order, mons
+        return ech
+
+    def points_used(self, d: Sequence[int]) -> int | None:
+        """How many sampled points the rank of E_d was found from (None if not computed)."""
+        return self._points_used.get(self._check_degree(d))
 
     def forget_below(self, total: int) -> None:
         """Drop the kernels of total degree below ``total`` (the generators in degree t need the
         pieces of degree t - 1 only), so that a sweep by increasing degree keeps two degrees."""
-        for cache in (self._kernels, self._lead_cols, self._leading):
+        for cache in (self._kernels, self._lead_cols):
             for d in [d for d in cache if sum(d) < total]:
                 del cache[d]
 
     def lex_rank(self, d: Sequence[int]) -> np.ndarray:
         """The position of each column of E_d (monomial of degree d) in the lex order."""
-        d = self._check_degree(d)
-        if d not in self._lex_rank:
-            mons = self.monomials(d)
-            order = np.array(sorted(range(len(mons)), key=mons.__getitem__), dtype=np.int64)
-            r = np.empty(len(mons), dtype=np.int64)
-            r[order] = np.arange(len(mons))
-            self._lex_rank[d] = r
-        return self._lex_rank[d]
-
-    def leading(self, d: Sequence[int]) -> set[tuple[int, ...]]:
-        """The leading monomials of J_d in the lex order (exponent vectors over all variables)."""
-        d = self._check_degree(d)
-        self.kernel(d)
-        return self._leading[d]
+        order = self._lex_order(self._check_degree(d))
+        r = np.empty(len(order), dtype=np.int64)
+        r[order] = np.arange(len(order))
+        return r
 
     def dim(self, d: Sequence[int]) -> int:
         """dim J_d (from the rank alone when the kernel has not been needed)."""

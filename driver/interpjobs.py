@@ -5,11 +5,9 @@ Example 14 for the cameras randomCameras(2, Seed => s) over ZZ/p: the minimal ge
 Sym_2(V_A) and the generators of the unlabeled rigid multiview variety beyond them, per bidegree
 in (a, b) up to total degree t.  ``"model": "rigid"``: the minimal generators of J_A per
 multidegree in Z^(2n) up to total degree t (the validation of the method against ``mingens``).
-``"model": "table2"``: Table 2's row for n cameras up to total degree t through the classes of
-multidegrees that involve every camera (``support_classes``): for k = 2..n cameras (the first k
-of the n), the generators of each class representative times its orbit size give nu_k(t), the
-generators of total degree t that involve exactly k given cameras, and the row is
-sum_k binomial(n, k) nu_k(t) (generic cameras: every k-subset behaves like the first k).
+``"model": "table2"``: Table 2's row for n cameras up to total degree t in one process, the
+same computation as the ``rm_class`` jobs below (classes of multidegrees that involve every one
+of k = 2..n cameras, summed by ``table2_row``).
 The cameras come from M2 (driver/m2/cameras.m2), so that every job sees the cameras of the
 elimination jobs with the same seed.
 
@@ -113,7 +111,7 @@ def class_count(J: Interpolation, d: Sequence[int]) -> dict[str, Any]:
     except TooLarge as exc:
         row["skipped"] = _skipped([exc])[0]
         return row
-    row.update({"dim": J.dim(d), "points": J._points_used.get(d)})
+    row.update({"dim": J.dim(d), "points": J.points_used(d)})
     return row
 
 
@@ -158,11 +156,16 @@ def table2_row(n: int, classes: Sequence[dict[str, Any]], totals: Sequence[int])
             found.append({"cameras": k, "class": c["degree"], "count": c["count"], "orbit": c["orbit"]})
     by_total = {str(t): sum(comb(n, int(k)) * v.get(str(t), 0) for k, v in nu.items()) for t in totals}
     by_total = {t: c for t, c in by_total.items() if c}
-    return {"by_total_degree": by_total, "num_gens": sum(by_total.values()), "nu": dict(sorted(nu.items())),
-            "classes": found, "skipped": skipped,
-            "max_cameras_involved": max((int(k) for k in nu), default=0),
-            "involving_all": sum(nu.get(str(n), {}).values()),
-            "totals": list(totals)}
+    row = {"by_total_degree": by_total, "num_gens": sum(by_total.values()), "nu": dict(sorted(nu.items())),
+           "classes": found, "skipped": skipped,
+           "max_cameras_involved": max((int(k) for k in nu), default=0),
+           "involving_all": sum(nu.get(str(n), {}).values()),
+           "totals": list(totals)}
+    if skipped:
+        # pieces over the memory cap: the counts are only lower bounds, never compared as totals
+        for key in ("by_total_degree", "num_gens", "involving_all"):
+            row[key + "_lower_bound"] = row.pop(key)
+    return row
 
 
 def _table2(field: int, seed: int, n: int, top: int) -> dict[str, Any]:

@@ -11,6 +11,7 @@ from typing import Any
 from . import REPO_ROOT
 from .errors import DriverError
 from .executors import make_executor
+from .interp import support_classes
 from .interpjobs import class_specs, table2_row
 from .m2run import m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
@@ -342,7 +343,6 @@ def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
     """The rows by interpolation (n up to 7), and their validation: for the same cameras
     (randomCameras(n, Seed => s)), the count of every class involving all n cameras equals the
     count of the eliminated ideal's minimal generators in that class."""
-    from .interp import support_classes
     interp = computed.get("interp", {})
     lines: list[str] = []
     rows = sorted((k for k in interp if k[1:].isdigit()), key=lambda k: int(k[1:]))
@@ -352,12 +352,18 @@ def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
                   "|---|---|---|---|---|---|---|---|"]
         for key in rows:
             for seed, row in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
+                if row["skipped"]:
+                    lines.append(f"| {key[1:]} | {seed} | {len(row['skipped'])} pieces over the memory cap skipped; "
+                                 f"at least {row['num_gens_lower_bound']} | - | - | - | {row['jobs']} | "
+                                 f"{row['interp_seconds']} |")
+                    continue
                 degs = ", ".join(f"{t}: {c}" for t, c in row["by_total_degree"].items())
                 lines.append(f"| {key[1:]} | {seed} | {degs} | {row['num_gens']} | {row['max_cameras_involved']} | "
                              f"{row['involving_all']} | {row['jobs']} | {row['interp_seconds']} |")
         for key in sorted(k for k in interp if k.endswith("_degree9")):
             for seed, row in interp[key].items():
-                lines.append(f"\nTotal degree 9, n = {key[1:].split('_')[0]}, seed {seed}: {row['num_gens']} minimal "
+                count = row["num_gens"] if not row["skipped"] else f"at least {row['num_gens_lower_bound']}"
+                lines.append(f"\nTotal degree 9, n = {key[1:].split('_')[0]}, seed {seed}: {count} minimal "
                              f"generators ({row['jobs']} class jobs, {row['interp_seconds']} CPU s"
                              + (f", {len(row['skipped'])} pieces skipped over the memory cap" if row["skipped"] else "")
                              + ").")

@@ -181,7 +181,7 @@ def test_points_are_adaptive_and_kernels_forgotten(n2):
     d = (2, 2, 2, 2)
     K = I.kernel(d)
     hf = I.monomial_count(d) - K.shape[0]
-    assert I._points_used[d] >= hf + I.margin and I._points_used[d] < I.monomial_count(d) + I.margin
+    assert I.points_used(d) >= hf + I.margin and I.points_used(d) < I.monomial_count(d) + I.margin
     fresh = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
     before = fresh.generators(d)
     fresh.forget_below(8)

@@ -85,3 +85,14 @@ def test_conjecture6_section_validates_classes_against_elimination():
     differ = {"n2": {"1": {"classes": {"constant_on_orbits": True, "counts": {"1100": 1, "2222": 8}}}},
               "interp": {"n2": {"1": row}}}
     assert "✗ (ours, elimination): {'2222': (9, 8)}" in "\n".join(conjecture6_interp_lines(differ))
+
+
+def test_a_row_with_skipped_pieces_gives_only_lower_bounds():
+    """A class over the memory cap must not let its row pass for a complete count."""
+    from driver.interpjobs import table2_row
+    classes = [{"n": 2, "total": 2, "degree": "1100", "orbit": 2, "count": 1},
+               {"n": 2, "total": 8, "degree": "2222", "orbit": 1,
+                "skipped": {"degree": "2222", "rows": 1316, "columns": 1296}}]
+    row = table2_row(2, classes, [2, 8])
+    assert "num_gens" not in row and "by_total_degree" not in row
+    assert row["num_gens_lower_bound"] == 2 and len(row["skipped"]) == 1
