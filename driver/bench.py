@@ -163,7 +163,8 @@ def bench_interp(timeout: float = 3600.0, log=print, workers_total: int = 7) -> 
     """Interpolation (driver/interp.py) against elimination on the same cameras: Table 2's row
     for n = 3 and 4 in total degree <= 8 (one process, CPU time) against rigidMultiviewIdeal's
     two-stage elimination of the whole ideal; and the class jobs of four cameras (total degree
-    <= ``workers_total``) swept through the local pool with 1 and with 2 workers."""
+    <= ``workers_total``) swept through the local pool with 1 and with 2 workers; and one job per
+    class against one job per total degree (``rm_classes``) for 3 and 4 cameras in total degree 8."""
     import tempfile
     import time
     from pathlib import Path
@@ -199,4 +200,20 @@ def bench_interp(timeout: float = 3600.0, log=print, workers_total: int = 7) -> 
             f"{walls[workers]:.1f} s ({stats.failed} failed)")
     out["speedup_2_over_1"] = walls[1] / walls[2]
     log(f"[interp] speed-up of 2 workers over 1: {out['speedup_2_over_1']:.2f}")
+    # one job per class (each eliminates the pieces just below its class) against one job for all
+    # classes of a total degree (the leading-monomial check, sharing every piece below)
+    from .interpjobs import grouped_class_specs, run_class_job, run_classes_job
+    for k, total in ((3, 8), (4, 8)):
+        t0 = time.process_time()
+        single = [run_class_job(s) for s in class_specs(k, 1, 32003, [total]) if s["n"] == k]
+        t_single = time.process_time() - t0
+        t0 = time.process_time()
+        group = run_classes_job(grouped_class_specs(k, 1, 32003, [total])[0])
+        t_group = time.process_time() - t0
+        same = [r["count"] for r in single] == [r["count"] for r in group["classes"]]
+        out.setdefault("grouped", []).append({"n": k, "total": total, "s_class_jobs": t_single, "s_grouped": t_group,
+                                              "ratio": t_single / max(t_group, 1e-9), "same_counts": same})
+        log(f"[interp] {k} cameras, total degree {total}: {len(single)} class jobs {t_single:.1f} s, one grouped "
+            f"job {t_group:.1f} s (ratio {t_single / max(t_group, 1e-9):.2f}; {group['certified']} classes "
+            f"settled by the check; counts {'agree' if same else 'DIFFER'})")
     return out

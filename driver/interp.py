@@ -29,6 +29,12 @@ rank(S mod T) unless a random r x rank matrix over ZZ/p loses rank, probability 
 The random combinations are formed block of rows by block of rows (R_s K_s for each shifted
 kernel), never S itself.  For that piece: 0.6 s instead of 493 s.
 
+Many classes at once (``leads``, ``generators(..., incremental=True)``): the leading monomials of
+every piece are found degree by degree, and a piece whose evaluation matrix has full rank on the
+monomials that are not shifted leading monomials from below is settled without elimination (no
+new leading monomial, hence no minimal generator; the argument is in ``leads``).  For n = 5 in
+total degree 9 every one of the 116 classes is settled so, in about 6 minutes for all of them.
+
 This is evidence, not proof: one random point set over one prime, and only the degrees examined.
 Why by hand: no package computes graded pieces of an ideal from points (M2's ``points`` works
 with the ideal of finitely many points, not with a variety sampled through a parametrization).
@@ -112,6 +118,8 @@ class Interpolation:
     _points_used: dict[tuple[int, ...], int] = field(default_factory=dict, repr=False)
     _hf: dict[tuple[int, ...], int] = field(default_factory=dict, repr=False)
     _pool: list[np.ndarray] | None = field(default=None, repr=False)
+    _leads: dict[tuple[int, ...], np.ndarray] = field(default_factory=dict, repr=False)
+    _certified: set[tuple[int, ...]] = field(default_factory=set, repr=False)
 
     def __post_init__(self) -> None:
         modp._check_prime(self.p)
@@ -207,6 +215,77 @@ class Interpolation:
             for d in [d for d in cache if sum(d) < total]:
                 del cache[d]
 
+    def _sub_evaluation(self, d: tuple[int, ...], cols: np.ndarray, count: int) -> np.ndarray:
+        """The columns ``cols`` of E_d at the first ``count`` points, without forming E_d."""
+        shape = [comb(k + s - 1, s - 1) for k, s in zip(d, self.block_sizes)]
+        E = np.ones((count, len(cols)), dtype=np.int64)
+        for X, k, ib in zip(self.points(count), d, np.unravel_index(cols, shape)):
+            E = E * veronese(X, k, self.p)[:, ib] % self.p
+        return E
+
+    def leads(self, d: Sequence[int]) -> np.ndarray:
+        """The leading monomials (lex) of J_d, as columns of E_d, found degree by degree.
+
+        Lambda = the union over blocks b and variables x of b of x * LM(J_(d - e_b)) lies in
+        LM(J_d) (LM(x f) = x LM(f)).  If the evaluation matrix restricted to the other columns C
+        has full column rank |C|, no nonzero polynomial supported on C vanishes at the sampled
+        points, so none lies in J_d (which vanishes on them): the coefficients at Lambda
+        determine an element of J_d, dim J_d <= |Lambda|, hence LM(J_d) = Lambda, dim J_d =
+        |Lambda|, and (R_1 J)_d, which holds elements with every leading monomial of Lambda, is
+        all of J_d: no minimal generator in degree d.  That check is exact, whatever the points
+        (a rank at points of V can only underestimate HF(d)), given the leading monomials below;
+        it is a |C| + margin by |C| rank instead of the (HF + margin) x #monomials elimination
+        (n = 5, d = (1,...,1,0): 1511 x 1491 instead of 1511 x 19683).  Where it fails (a new
+        leading monomial: a minimal generator or a new Groebner basis element), the piece is
+        eliminated as in ``kernel``.  Needs the leading monomials of every piece below d, so it
+        pays when many classes share them (one job per number of cameras and total degree:
+        ``rm_classes``); ``certified`` tells which pieces the check settled."""
+        d = self._check_degree(d)
+        if d in self._leads:
+            return self._leads[d]
+        # the pieces below first, by increasing total degree (no deep recursion)
+        todo, seen = [d], {d}
+        for e in todo:
+            for b in range(len(e)):
+                if e[b]:
+                    below = tuple(x - (i == b) for i, x in enumerate(e))
+                    if below not in self._leads and below not in seen:
+                        seen.add(below)
+                        todo.append(below)
+        for e in sorted(todo, key=sum):
+            self._leads[e] = self._new_leads(e)
+        return self._leads[d]
+
+    def _new_leads(self, d: tuple[int, ...]) -> np.ndarray:
+        m = self.monomial_count(d)
+        shifted = [np.zeros(0, dtype=np.int64)]
+        for b in range(len(d)):
+            if d[b] == 0:
+                continue
+            below = tuple(x - (i == b) for i, x in enumerate(d))
+            lb = self._leads[below]
+            if lb.size:
+                shifted += [self._shift_columns(d, b, j)[lb] for j in range(self.block_sizes[b])]
+        lam = np.unique(np.concatenate(shifted))
+        C = np.setdiff1d(np.arange(m), lam, assume_unique=True)
+        count = C.size + self.margin
+        if count * C.size > self.max_entries:
+            raise TooLarge(d, count, C.size)
+        if C.size == 0 or modp.rank(self._sub_evaluation(d, C, count), self.p) == C.size:
+            self._hf[d] = int(C.size)
+            self._certified.add(d)
+            return lam
+        ech = self._echelon(d)
+        return np.sort(self._lex_order(d)[np.setdiff1d(np.arange(m), ech.pivots)])
+
+    def pieces(self) -> dict[str, int]:
+        """How many pieces ``leads`` has settled: by the full-rank check, and by elimination."""
+        return {"certified": len(self._certified), "eliminated": len(self._leads) - len(self._certified)}
+
+    def certified(self, d: Sequence[int]) -> bool:
+        """Whether ``leads`` settled d by the full-rank check (no elimination of the piece)."""
+        return self._check_degree(d) in self._certified
+
     def lex_rank(self, d: Sequence[int]) -> np.ndarray:
         """The position of each column of E_d (monomial of degree d) in the lex order."""
         order = self._lex_order(self._check_degree(d))
@@ -301,13 +380,19 @@ class Interpolation:
             W = np.mod(W - modp.matmul(C, T, p), p)
         return L + modp.rank(np.round(W).astype(np.int64), p)
 
-    def generators(self, d: Sequence[int], modulo: "Interpolation | None" = None, dense: bool = False) -> int:
+    def generators(self, d: Sequence[int], modulo: "Interpolation | None" = None, dense: bool = False,
+                   incremental: bool = False) -> int:
         """The number of minimal generators of J in degree d: dim J_d - dim (R_1 J)_d; with
         ``modulo`` an interpolation of a smaller ideal I (same blocks), the generators of J
-        beyond I: dim J_d - dim (I_d + (R_1 J)_d)."""
+        beyond I: dim J_d - dim (I_d + (R_1 J)_d).  ``incremental=True``: first the check of
+        ``leads`` (0 when it settles d), else as without it."""
         d = self._check_degree(d)
         if modulo is not None and modulo.block_sizes != self.block_sizes:
             raise ValueError("interp: the ideal taken modulo must live in the same ring (blocks)")
+        if incremental and modulo is None and not dense:
+            self.leads(d)
+            if d in self._certified:
+                return 0
         top = self.dim(d)
         if top == 0:
             return 0
@@ -366,6 +451,17 @@ def class_representative(d: Sequence[int]) -> tuple[int, ...]:
     pairs = [(d[i], d[n + i]) for i in range(n)]
     arrange = lambda ps: tuple(x for x, _ in ps) + tuple(y for _, y in ps)
     return max(arrange(sorted(pairs, reverse=True)), arrange(sorted(((y, x) for x, y in pairs), reverse=True)))
+
+
+def orbit_members(d: Sequence[int]) -> list[tuple[int, ...]]:
+    """The orbit of d = (a_1..a_n | b_1..b_n) under S_n x Z/2 (for spot checks: n! x 2 steps)."""
+    n = len(d) // 2
+    pairs = [(d[i], d[n + i]) for i in range(n)]
+    out = set()
+    for perm in itertools.permutations(pairs):
+        for ps in (perm, [(y, x) for x, y in perm]):
+            out.add(tuple(x for x, _ in ps) + tuple(y for _, y in ps))
+    return sorted(out, reverse=True)
 
 
 def orbit_size(d: Sequence[int]) -> int:

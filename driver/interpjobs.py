@@ -18,6 +18,12 @@ results into Table 2's row for n cameras: nu_k(t) = sum over the classes of tota
 involve all k cameras of count x orbit, and row(t) = sum_k binomial(n, k) nu_k(t).  Here nu_k
 comes from randomCameras(k, Seed => s) for every k (so the jobs for k cameras serve every row
 n >= k); each is one generic camera set, and generic k-subsets of n cameras behave alike.
+
+Kind ``rm_classes``, ``{"kind": "rm_classes", "n": k, "seed": s, "field": p, "total": t}``: every
+class of total degree t involving all k cameras in one process, by the leading-monomial check of
+``Interpolation.leads`` (the pieces below are shared between the classes, and a class the check
+settles has no generator without any elimination of it): the unit of the degree-9 sweeps (n = 5:
+116 classes in about 6 minutes, 0.3 GB).  Its rows are those of ``rm_class`` plus ``certified``.
 """
 
 from __future__ import annotations
@@ -100,18 +106,21 @@ def run_interp_job(spec: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def class_count(J: Interpolation, d: Sequence[int]) -> dict[str, Any]:
+def class_count(J: Interpolation, d: Sequence[int], incremental: bool = False) -> dict[str, Any]:
     """The minimal generators of J in the multidegree d, with the sizes that produced them; a
-    piece over the memory cap is reported as skipped with its size."""
+    piece over the memory cap is reported as skipped with its size.  ``incremental``: by the
+    leading-monomial check (``Interpolation.leads``); the row says whether it settled d."""
     d = tuple(d)
     row: dict[str, Any] = {"degree": _key(d), "total": sum(d), "orbit": orbit_size(d),
                            "monomials": J.monomial_count(d)}
     try:
-        row["count"] = J.generators(d)
+        row["count"] = J.generators(d, incremental=incremental)
     except TooLarge as exc:
         row["skipped"] = _skipped([exc])[0]
         return row
     row.update({"dim": J.dim(d), "points": J.points_used(d)})
+    if incremental:
+        row["certified"] = J.certified(d)
     return row
 
 
@@ -131,10 +140,34 @@ def run_class_job(spec: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def run_classes_job(spec: dict[str, Any]) -> dict[str, Any]:
+    """Every class of total degree ``total`` involving all k cameras in one process, by the
+    leading-monomial check (``Interpolation.leads``), which shares the pieces below between
+    the classes: the unit of the degree-9 sweeps."""
+    k, seed, field, total = spec["n"], spec["seed"], spec["field"], spec["total"]
+    if k < 2 or total < k:
+        raise DriverError(f"rm_classes job: expected n >= 2 cameras and a total degree >= n (a multidegree "
+                          f"involving all n cameras), got n = {k}, total = {total}")
+    t0 = time.monotonic()
+    A, version = cameras(k, seed, field)
+    J = Interpolation(rigid_sampler(A, field), (3,) * (2 * k), field, seed=seed)
+    rows = [dict(class_count(J, rep, incremental=True), n=k) for rep, _ in support_classes(k, total)]
+    return {"n": k, "seed": seed, "field": field, "total": total, "classes": rows, "margin": J.margin,
+            "pieces": J.pieces(), "certified": sum(1 for r in rows if r.get("certified")),
+            "m2_version": version, "interp_seconds": round(time.monotonic() - t0, 2)}
+
+
 def class_specs(max_n: int, seed: int, field: int, totals: Sequence[int]) -> list[dict[str, Any]]:
     """One rm_class job per class of multidegrees involving all k cameras, k = 2..max_n."""
     return [{"kind": "rm_class", "n": k, "seed": seed, "field": field, "degree": list(rep)}
             for k in range(2, max_n + 1) for t in totals for rep, _ in support_classes(k, t)]
+
+
+def grouped_class_specs(max_n: int, seed: int, field: int, totals: Sequence[int]) -> list[dict[str, Any]]:
+    """One rm_classes job per number of cameras k = 2..max_n and total degree (largest k first:
+    it is the longest job)."""
+    return [{"kind": "rm_classes", "n": k, "seed": seed, "field": field, "total": t}
+            for k in range(max_n, 1, -1) for t in totals]
 
 
 def table2_row(n: int, classes: Sequence[dict[str, Any]], totals: Sequence[int]) -> dict[str, Any]:

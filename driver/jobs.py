@@ -77,6 +77,11 @@ def _class(spec: dict[str, Any]) -> Any:
     return run_class_job(spec)
 
 
+def _classes(spec: dict[str, Any]) -> Any:
+    from .interpjobs import run_classes_job
+    return run_classes_job(spec)
+
+
 KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("rm", {"n": int, "seed": int, "field": int}, "rm_tables.m2", _rm_to_m2, _rm_split),
     Kind("rm_section4", {"seed": int, "field": int, "parts": list}, "rm_tables.m2", _section4_to_m2,
@@ -88,6 +93,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("rm_interp", {"model": str, "n": int, "seed": int, "field": int, "max_total": int}, batchable=False,
          python=_interp),
     Kind("rm_class", {"n": int, "seed": int, "field": int, "degree": list}, batchable=False, python=_class),
+    Kind("rm_classes", {"n": int, "seed": int, "field": int, "total": int}, batchable=False, python=_classes),
 ]}
 
 

@@ -12,7 +12,7 @@ from . import REPO_ROOT
 from .errors import DriverError
 from .executors import make_executor
 from .interp import support_classes
-from .interpjobs import class_specs, table2_row
+from .interpjobs import class_specs, grouped_class_specs, table2_row
 from .m2run import m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
 from .provenance import code_version, provenance
@@ -126,11 +126,20 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
     if t2:
         for seed in t2["seeds"]:
             specs += class_specs(t2["max_n"], seed, field, t2["totals"])
+    # degree 9: one job per number of cameras (rm_classes), which shares the pieces below
+    # between the classes (Interpolation.leads)
     d9 = cfg.get("degree9_classes")
     if d9:
         for seed in d9["seeds"]:
-            specs += class_specs(d9["max_n"], seed, field, [9])
+            specs += grouped_class_specs(d9["max_n"], seed, field, [9])
     return specs
+
+
+def _class_rows(spec: dict[str, Any], res: Any) -> tuple[int, list[dict[str, Any]] | None]:
+    """The total degree of a class job (rm_class or rm_classes) and its class rows (None: no result)."""
+    if spec["kind"] == "rm_class":
+        return sum(spec["degree"]), None if res is None else [res]
+    return spec["total"], None if res is None else res["classes"]
 
 
 def assemble_classes(by_seed: dict[int, list[tuple[dict[str, Any], Any]]]) -> dict[str, Any]:
@@ -140,14 +149,17 @@ def assemble_classes(by_seed: dict[int, list[tuple[dict[str, Any], Any]]]) -> di
     out: dict[str, Any] = {}
     for seed, jobs in by_seed.items():
         for label, totals in (("", list(range(2, 9))), ("_degree9", [9])):
-            mine = [(spec, res) for spec, res in jobs if sum(spec["degree"]) in totals]
+            mine = [(spec, res) for spec, res in jobs if _class_rows(spec, res)[0] in totals]
             for n in range(2, max((spec["n"] for spec, _ in mine), default=1) + 1):
                 part = [(spec, res) for spec, res in mine if spec["n"] <= n]
                 if any(res is None for _, res in part):
                     continue
-                row = table2_row(n, [res for _, res in part], totals)
+                rows = [r for spec, res in part for r in _class_rows(spec, res)[1] or []]
+                row = table2_row(n, rows, totals)
                 row["jobs"] = len(part)
                 row["interp_seconds"] = round(sum(res["interp_seconds"] for _, res in part), 1)
+                if any(spec["kind"] == "rm_classes" for spec, _ in part):
+                    row["certified"] = sum(1 for r in rows if r.get("certified"))
                 out.setdefault(f"n{n}{label}", {})[str(seed)] = row
     return out
 
@@ -193,7 +205,7 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
     for spec in specs:
         rec = store.get(spec)
         ok = rec is not None and rec.status == "done" and rec.code == code
-        if spec["kind"] == "rm_class":
+        if spec["kind"] in ("rm_class", "rm_classes"):
             classes.setdefault(spec["seed"], []).append((spec, rec.result if ok else None))
         if not ok:
             continue
@@ -202,7 +214,7 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
         if spec["kind"] == "rm":
             computed.setdefault(f"n{spec['n']}", {})[str(spec["seed"])] = rec.result
             seeds.add(spec["seed"])
-        elif spec["kind"] == "rm_class":
+        elif spec["kind"] in ("rm_class", "rm_classes"):
             continue
         elif spec["kind"] == "rm_interp":
             computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {})["example14_interp"] = rec.result
@@ -223,6 +235,8 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
     by_place.update({f"interp/n{n}/{s['seed']}": {"kind": "rm_interp", "model": "table2", "n": n, "seed": s["seed"],
                                                    "field": s["field"], "max_total": 8}
                      for s in specs if s["kind"] == "rm_class" for n in range(s["n"], 8)})
+    # a degree-9 row: the job of the classes involving all n cameras (those of fewer are rows above)
+    by_place.update({f"interp/n{s['n']}_degree9/{s['seed']}": s for s in specs if s["kind"] == "rm_classes"})
 
     def command_for(where: str) -> str | None:
         parts = where.split("/")
@@ -340,61 +354,64 @@ def paper_class(d: tuple[int, ...]) -> tuple[int, ...]:
 
 
 def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
-    """The rows by interpolation (n up to 7), and their validation: for the same cameras
-    (randomCameras(n, Seed => s)), the count of every class involving all n cameras equals the
-    count of the eliminated ideal's minimal generators in that class."""
+    """The rows by interpolation (n up to 7), the degree-9 rows, and the validation: for the same
+    cameras (randomCameras(n, Seed => s)), the count of every class involving all n cameras equals
+    the count of the eliminated ideal's minimal generators in that class."""
     interp = computed.get("interp", {})
-    lines: list[str] = []
     rows = sorted((k for k in interp if k[1:].isdigit()), key=lambda k: int(k[1:]))
+    degree9 = sorted(k for k in interp if k.endswith("_degree9"))
+    if not rows and not degree9:
+        return []
+    lines = ["", "### By interpolation (driver/interp.py, one job per class of multidegrees)"]
     if rows:
-        lines += ["", "### By interpolation (driver/interp.py, one job per class of multidegrees)", "",
-                  "| n | seed | by total degree | total | most cameras in a generator | all n cameras | jobs | CPU s |",
+        lines += ["", "| n | seed | by total degree | total | most cameras in a generator | all n cameras | jobs | CPU s |",
                   "|---|---|---|---|---|---|---|---|"]
-        for key in rows:
-            for seed, row in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
-                if row["skipped"]:
-                    lines.append(f"| {key[1:]} | {seed} | {len(row['skipped'])} pieces over the memory cap skipped; "
-                                 f"at least {row['num_gens_lower_bound']} | - | - | - | {row['jobs']} | "
-                                 f"{row['interp_seconds']} |")
-                    continue
-                degs = ", ".join(f"{t}: {c}" for t, c in row["by_total_degree"].items())
-                lines.append(f"| {key[1:]} | {seed} | {degs} | {row['num_gens']} | {row['max_cameras_involved']} | "
-                             f"{row['involving_all']} | {row['jobs']} | {row['interp_seconds']} |")
-        for key in sorted(k for k in interp if k.endswith("_degree9")):
-            for seed, row in interp[key].items():
-                count = row["num_gens"] if not row["skipped"] else f"at least {row['num_gens_lower_bound']}"
-                lines.append(f"\nTotal degree 9, n = {key[1:].split('_')[0]}, seed {seed}: {count} minimal "
-                             f"generators ({row['jobs']} class jobs, {row['interp_seconds']} CPU s"
-                             + (f", {len(row['skipped'])} pieces skipped over the memory cap" if row["skipped"] else "")
-                             + ").")
-        lines += ["", "Limits: the ranks are probabilistic (20 points beyond each rank, one prime 32003), one random "
-                  "camera set per number of cameras, and only the total degrees listed are examined: evidence for "
-                  "Conjecture 6, not a proof.", "",
-                  "#### Validation against elimination (same cameras)", "",
+    for key in rows:
+        for seed, row in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
+            if row["skipped"]:
+                lines.append(f"| {key[1:]} | {seed} | {len(row['skipped'])} pieces over the memory cap skipped; "
+                             f"at least {row['num_gens_lower_bound']} | - | - | - | {row['jobs']} | "
+                             f"{row['interp_seconds']} |")
+                continue
+            degs = ", ".join(f"{t}: {c}" for t, c in row["by_total_degree"].items())
+            lines.append(f"| {key[1:]} | {seed} | {degs} | {row['num_gens']} | {row['max_cameras_involved']} | "
+                         f"{row['involving_all']} | {row['jobs']} | {row['interp_seconds']} |")
+    for key in degree9:
+        for seed, row in interp[key].items():
+            count = row["num_gens"] if not row["skipped"] else f"at least {row['num_gens_lower_bound']}"
+            settled = f"; {row['certified']} classes settled by the leading-monomial check" if "certified" in row else ""
+            skipped = f", {len(row['skipped'])} pieces skipped over the memory cap" if row["skipped"] else ""
+            lines.append(f"\nTotal degree 9, n = {key[1:].split('_')[0]}, seed {seed}: {count} minimal "
+                         f"generators ({row['jobs']} jobs, {row['interp_seconds']} CPU s{settled}{skipped}).")
+    lines += ["", "Limits: the ranks are probabilistic (20 points beyond each rank, one prime 32003), one random "
+              "camera set per number of cameras, and only the total degrees listed are examined: evidence for "
+              "Conjecture 6, not a proof."]
+    if rows:
+        lines += ["", "#### Validation against elimination (same cameras)", "",
                   "| n | seed | classes involving all n cameras | interpolation = elimination |", "|---|---|---|---|"]
-        for key in rows:
-            for seed, row in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
-                elim = computed.get(key, {}).get(seed)
-                if elim is None or "classes" not in elim:
-                    continue
-                n = int(key[1:])
-                if not elim["classes"].get("constant_on_orbits"):
-                    lines.append(f"| {n} | {seed} | - | not comparable: the elimination's counts are not constant "
-                                 "on the paper's classes |")
-                    continue
-                found = {c["class"]: c["count"] for c in row["classes"] if c["cameras"] == n}
-                # the elimination reports one count per paper class (orbits of S_n x S_n x Z/2, the
-                # count constant on each); each of our classes (S_n x Z/2) lies in one of them
-                ours, theirs = {}, {}
-                for t in row["totals"]:
-                    for rep, _ in support_classes(n, t):
-                        key_ = "".join(map(str, rep))
-                        ours[key_] = found.get(key_, 0)
-                        theirs[key_] = elim["classes"]["counts"].get("".join(map(str, paper_class(rep))), 0)
-                bad = {k: (ours[k], theirs[k]) for k in ours if ours[k] != theirs[k]}
-                nonzero = sum(1 for v in ours.values() if v)
-                lines.append(f"| {n} | {seed} | {len(ours)} ({nonzero} with generators) | "
-                             + ("✓" if not bad else "✗ (ours, elimination): " + str(bad)) + " |")
+    for key in rows:
+        for seed, row in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
+            elim = computed.get(key, {}).get(seed)
+            if elim is None or "classes" not in elim:
+                continue
+            n = int(key[1:])
+            if not elim["classes"].get("constant_on_orbits"):
+                lines.append(f"| {n} | {seed} | - | not comparable: the elimination's counts are not constant "
+                             "on the paper's classes |")
+                continue
+            found = {c["class"]: c["count"] for c in row["classes"] if c["cameras"] == n}
+            # the elimination reports one count per paper class (orbits of S_n x S_n x Z/2, the
+            # count constant on each); each of our classes (S_n x Z/2) lies in one of them
+            ours, theirs = {}, {}
+            for t in row["totals"]:
+                for rep, _ in support_classes(n, t):
+                    key_ = "".join(map(str, rep))
+                    ours[key_] = found.get(key_, 0)
+                    theirs[key_] = elim["classes"]["counts"].get("".join(map(str, paper_class(rep))), 0)
+            bad = {k: (ours[k], theirs[k]) for k in ours if ours[k] != theirs[k]}
+            nonzero = sum(1 for v in ours.values() if v)
+            lines.append(f"| {n} | {seed} | {len(ours)} ({nonzero} with generators) | "
+                         + ("✓" if not bad else "✗ (ours, elimination): " + str(bad)) + " |")
     return lines
 
 

@@ -239,3 +239,83 @@ def test_support_classes_match_the_brute_force_orbits():
             assert interp.support_classes(n, t) == brute(n, t)
     assert all(interp.orbit_size(r) == o for r, o in interp.support_classes(5, 8))
     assert [len(interp.support_classes(7, t)) for t in (7, 8)] == [4, 11]
+
+
+def test_leads_equal_the_eliminated_leading_monomials(n2):
+    """The leading monomials found degree by degree (the full-rank check where it settles a
+    piece) are those of the piece's own elimination, and a piece with a minimal generator (the
+    bilinear form, the octics) is never settled by the check."""
+    A, _ = n2
+    J = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    ref = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    for d in [(1, 1, 0, 0), (1, 1, 1, 1), (2, 1, 2, 1), (2, 2, 2, 1), (2, 2, 2, 2), (3, 1, 2, 2)]:
+        ref.kernel(d)
+        assert np.array_equal(J.leads(d), np.sort(ref._lead_cols[d])), d
+        assert J.dim(d) == ref.dim(d)
+    assert not J.certified((1, 1, 0, 0)) and not J.certified((2, 2, 2, 2))
+    assert J.certified((2, 1, 2, 1)) and J.certified((1, 0, 0, 0))
+    assert J.pieces()["certified"] > 0 and J.pieces()["eliminated"] >= 2
+
+
+def test_incremental_counts_equal_the_local_ones():
+    """generators(d, incremental=True) equals the count without the check for every class of
+    n = 2 up to total degree 8 (Table 2's row: 11) and n = 3 up to total degree 6."""
+    for k, top in ((2, 8), (3, 6)):
+        A, _ = cameras(k, 1, P)
+        inc = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * (2 * k), P, seed=1)
+        loc = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * (2 * k), P, seed=1)
+        for t in range(2, top + 1):
+            for d, _ in interp.support_classes(k, t):
+                assert inc.generators(d, incremental=True) == loc.generators(d), (k, d)
+
+
+def test_classes_job_and_its_bad_input():
+    """Kind rm_classes: every class of one total degree in one process, the same counts as the
+    rm_class jobs, reproducible; the assembled degree-9-style row; clear errors."""
+    from driver.interpjobs import class_specs, grouped_class_specs, table2_row
+    from driver.jobs import run_batch
+    from driver.reproduce import assemble_classes
+    spec = grouped_class_specs(3, 1, P, [6])[0]
+    assert spec == {"kind": "rm_classes", "n": 3, "seed": 1, "field": P, "total": 6}
+    out = run_batch([spec])[0]
+    assert out["status"] == "done", out
+    res = out["result"]
+    singles = [run_batch([s])[0]["result"] for s in class_specs(3, 1, P, [6]) if s["n"] == 3]
+    assert [(r["degree"], r["count"]) for r in res["classes"]] == [(r["degree"], r["count"]) for r in singles]
+    assert sum(r["count"] * r["orbit"] for r in res["classes"]) == 1     # Table 2, n = 3, degree 6
+    assert res["certified"] == sum(1 for r in res["classes"] if r["certified"]) > 0
+    again = run_batch([spec])[0]["result"]
+    assert again["classes"] == res["classes"]
+    two = [(s, run_batch([s])[0]["result"]) for s in grouped_class_specs(2, 1, P, [6])]
+    rows = assemble_classes({1: [(spec, res)] + two})
+    assert rows["n3"]["1"]["by_total_degree"] == {"6": 1}
+    assert rows["n3"]["1"]["certified"] == res["certified"] + sum(r["certified"] for _, r in two)
+    assert table2_row(3, res["classes"], [6])["involving_all"] == 1
+    few = run_batch([{"kind": "rm_classes", "n": 3, "seed": 1, "field": P, "total": 2}])[0]
+    assert few["status"] == "failed" and "total degree >= n" in few["error"]
+    small = run_batch([{"kind": "rm_classes", "n": 2, "seed": 1, "field": 101, "total": 4}])[0]
+    assert small["status"] == "failed" and "too small for the sampling" in small["error"]
+
+
+def test_leads_over_the_memory_cap_is_skipped():
+    """A piece whose check matrix exceeds the cap is reported as skipped, not a crash."""
+    from driver.interpjobs import class_count
+    A, _ = cameras(2, 1, P)
+    J = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=1, max_entries=20_000)
+    row = class_count(J, (2, 2, 2, 2), incremental=True)
+    assert "count" not in row and row["skipped"]["columns"] > 0
+
+
+def test_counts_are_constant_on_orbits():
+    """Spot check of the reduction to one class representative: for one generic camera set,
+    every member of the orbit (cameras permuted, u and v swapped) of the n = 3 classes with
+    generators in total degrees 3, 6 and 7 (Table 2: 2 x 1, 1, 6 x 3 + 6 x 1 = 24), and of a
+    class without, has the same count."""
+    A, _ = cameras(3, 1, P)
+    J = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * 6, P, seed=1)
+    expected = {(1, 1, 1, 0, 0, 0): 1, (1, 1, 1, 1, 1, 1): 1, (2, 2, 0, 1, 1, 1): 3, (2, 1, 1, 1, 1, 1): 1,
+                (2, 1, 1, 1, 1, 0): 0}
+    for rep, count in expected.items():
+        members = interp.orbit_members(rep)
+        assert len(members) == interp.orbit_size(rep) and interp.class_representative(rep) == rep
+        assert {d: J.generators(d, incremental=True) for d in members} == {d: count for d in members}, rep

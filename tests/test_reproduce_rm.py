@@ -22,7 +22,9 @@ def test_quick_rm_specs_include_the_interpolation_jobs():
     full = rm_jobs("full")
     full_classes = [s for s in full if s["kind"] == "rm_class"]
     assert {s["seed"] for s in full_classes} == {1, 2, 3}
-    assert {s["n"] for s in full_classes if sum(s["degree"]) == 9} == {2, 3, 4, 5}
+    assert all(sum(s["degree"]) <= 8 for s in full_classes)
+    # degree 9: one rm_classes job per number of cameras, the largest first (the longest job)
+    assert [(s["n"], s["total"]) for s in full if s["kind"] == "rm_classes"] == [(5, 9), (4, 9), (3, 9), (2, 9)]
     assert sum(1 for s in full if s["kind"] == "rm_interp" and s["model"] == "unlabeled") == 50
     # Proposition 12 runs for the extra Example 14 seeds too
     assert any(s["kind"] == "rm_section4" and s["seed"] == 2 and "proposition12" in s["parts"] for s in specs)
@@ -96,3 +98,32 @@ def test_a_row_with_skipped_pieces_gives_only_lower_bounds():
     row = table2_row(2, classes, [2, 8])
     assert "num_gens" not in row and "by_total_degree" not in row
     assert row["num_gens_lower_bound"] == 2 and len(row["skipped"]) == 1
+
+
+def test_degree9_rows_come_from_grouped_jobs(tmp_path):
+    """The full profile's degree-9 jobs (rm_classes, one per number of cameras) are assembled
+    into the n{k}_degree9 rows only when every job of k <= n cameras is done, with the number
+    of classes the check settled, and the n = 5 row's recompute command is the five-camera job."""
+    from driver.interpjobs import grouped_class_specs
+    from driver.reproduce import conjecture6_interp_lines
+    jobs = grouped_class_specs(5, 1, 32003, [9])
+    code = code_version()
+
+    def result(spec):
+        rows = [dict(_class_result({"n": spec["n"], "degree": list(rep)}, 0), certified=True)
+                for rep, _ in support_classes(spec["n"], 9)]
+        return {"n": spec["n"], "total": 9, "classes": rows, "interp_seconds": 1.0}
+    with Store(tmp_path / "s.sqlite") as store:
+        for s in jobs:
+            if s["n"] != 4:
+                store.record("rm-full", s, "done", result=result(s), code=code)
+        partial, _ = assemble("rm", jobs, store)
+        assert set(partial["interp"]) == {"n2_degree9", "n3_degree9"}
+        store.record("rm-full", jobs[1], "done", result=result(jobs[1]), code=code)
+        computed, _ = assemble("rm", jobs, store)
+    row = computed["interp"]["n5_degree9"]["1"]
+    assert row["num_gens"] == 0 and row["jobs"] == 4
+    assert row["certified"] == sum(len(support_classes(k, 9)) for k in range(2, 6))
+    assert '"rm_classes"' in recompute_command("rm", jobs)("interp/n5_degree9/1/num_gens")
+    text = "\n".join(conjecture6_interp_lines(computed))
+    assert "Total degree 9, n = 5, seed 1: 0 minimal generators (4 jobs" in text and "settled" in text
