@@ -21,7 +21,7 @@ export {
     "distort", "ScrollOrder",
     "distortionIdeal",
     -- degrees: Prop 3.1, Thm 3.2, Cor 3.3, Ex 3.4
-    "distortionDegree", "degreeBound", "chowPoint", "attainsDegreeBound",
+    "distortionDegree", "degreeBound", "chowPoint", "attainsDegreeBound", "sectionDegree",
     -- multi-parameter: Prop 4.2
     "isIteratedConfiguration", "iteratedSteps",
     -- two-view models and their distortion configurations

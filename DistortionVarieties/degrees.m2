@@ -99,3 +99,35 @@ attainsDegreeBound(Ideal, List) := Boolean => (I, u) -> (
     dim(I + ideal(L | {0_R})) == 0)
 
 sortPermutation = v -> apply(sort apply(#v, k -> (v#k, k)), p -> p#1)
+
+-- The degree once more, as a count of points: V(I) meets a random linear space of complementary
+-- dimension in deg V(I) points (with multiplicity) when the space is generic.  Computed in the
+-- space itself (I pulled back along a random linear embedding P^(N-D) -> P^N), over a prime
+-- field, so that it is independent of the Hilbert-series degree of I.  Why by hand: M2's
+-- degree of a linear section needs the section first, and the pullback is two lines.
+sectionDegree = method(Options => {RandomSeed => null, CoefficientRing => null})
+sectionDegree Ideal := ZZ => o -> I -> (
+    fn := "sectionDegree";
+    R := ring I;
+    if not isHomogeneous I then error(fn | ": expected a homogeneous ideal; the generator "
+        | toString first select(flatten entries gens I, g -> not isHomogeneous g) | " is not homogeneous");
+    if any(degrees R, d -> d != {1}) then
+        error(fn | ": expected a standard graded ring (every variable of degree {1}), got degrees "
+            | toString unique degrees R);
+    kk := if o.CoefficientRing =!= null then o.CoefficientRing
+        else if char R > 0 then coefficientRing R else ZZ/32003;
+    if not (instance(kk, Ring) and char kk > 0 and isField kk) then
+        error(fn | ": expected a prime field ZZ/p as CoefficientRing, got " | toString kk);
+    if o.RandomSeed =!= null then (
+        if not instance(o.RandomSeed, ZZ) then error(fn | ": RandomSeed must be an integer, got " | toString o.RandomSeed);
+        setRandomSeed o.RandomSeed);
+    S := kk(monoid R);
+    Ip := sub(I, S);
+    D := dim Ip - 1;
+    if D < 0 then return 0;
+    T := kk(monoid[Variables => numgens R - D]);
+    K := (map(T, S, random(T^1, T^{numgens R : -1}))) Ip;
+    if dim K != 1 then
+        error(fn | ": the random linear space meets V(I) in dimension " | toString(dim K - 1)
+            | ", not in finitely many points; try another RandomSeed");
+    degree K)

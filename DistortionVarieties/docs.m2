@@ -402,6 +402,44 @@ SeeAlso
 
 doc ///
 Key
+  sectionDegree
+  (sectionDegree, Ideal)
+  [sectionDegree, RandomSeed]
+  [sectionDegree, CoefficientRing]
+Headline
+  the degree of a projective variety as the number of its points on a random linear space
+Usage
+  sectionDegree I
+  sectionDegree(I, RandomSeed => s)
+Inputs
+  I:Ideal
+    homogeneous, in a standard graded polynomial ring
+  RandomSeed => ZZ
+    passed to @TO setRandomSeed@ before the linear space is drawn (default: the current state)
+  CoefficientRing => Ring
+    a prime field ZZ/p to compute over (default: that of the ring when it is finite, else ZZ/32003)
+Outputs
+  :ZZ
+    the number of points, with multiplicity, of $V(I) \cap L$ for a random linear space $L$ of
+    complementary dimension
+Description
+  Text
+    For a generic $L$ this is $\deg V(I)$.  It is computed in $L$ itself (the ideal pulled back along
+    a random linear embedding), independently of the Hilbert series of $I$: the reproduction uses it
+    for several random instances of every row of Tables 1-3, beside @TO degree@ and
+    @TO distortionDegree@.  An $L$ that meets $V(I)$ in positive dimension is an error naming the
+    seed to change; an $L$ that is special in a subtler way (a tangency) shows as a larger count,
+    which the reproduction reports with its seed.
+  Example
+    J = distortionIdeal(twoViewModel "F", distortionConfiguration "lambda+F+lambda");
+    sectionDegree(J, RandomSeed => 1), sectionDegree(J, RandomSeed => 2), degree J
+SeeAlso
+  distortionDegree
+  degreeBound
+///
+
+doc ///
+Key
   attainsDegreeBound
   (attainsDegreeBound, Ideal, List)
 Headline

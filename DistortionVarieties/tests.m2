@@ -253,3 +253,17 @@ assert(all(T#"R", r -> not member(r, T#"basis")));
 assert(try (fELambdaTemplate(ActionVariable => 5); false) else true);
 assert(try (fELambdaTemplate(CoefficientRing => QQ); false) else true);
 ///
+
+-- sectionDegree: the degree as a count of points on random linear spaces; bad input
+TEST ///
+J = distortionIdeal(twoViewModel "F", distortionConfiguration "F+lambda");
+assert(apply({1, 2, 3}, s -> sectionDegree(J, RandomSeed => s)) == {8, 8, 8});
+assert(sectionDegree(distortionIdeal(twoViewModel "E", distortionConfiguration "E+lambda"), RandomSeed => 1) == 26);
+R = QQ[a,b,c];
+assert(sectionDegree(ideal(a^2 + b*c), CoefficientRing => ZZ/101) == 2);
+assert(try (sectionDegree ideal(a^2 + b); false) else true);
+assert(try (sectionDegree(ideal a, CoefficientRing => QQ); false) else true);
+assert(try (sectionDegree(ideal a, RandomSeed => "x"); false) else true);
+S = QQ[x, y, Degrees => {1, 2}];
+assert(try (sectionDegree ideal(x^2 - y); false) else true);
+///

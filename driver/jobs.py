@@ -62,6 +62,15 @@ def _probe_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
     return {"jobs": [{k: v for k, v in s.items() if k != "kind"} for s in specs]}
 
 
+def _sections_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
+    first = specs[0]
+    return {"descriptor": first["descriptor"], "field": first["field"], "seeds": [s["seed"] for s in specs]}
+
+
+def _sections_split(out: dict[str, Any], specs: list[dict[str, Any]]) -> list[Any]:
+    return [out["sections"][str(s["seed"])] for s in specs]
+
+
 def _fel(spec: dict[str, Any]) -> Any:
     from .feljobs import run_fel_job
     return run_fel_job(spec)
@@ -88,6 +97,8 @@ KINDS: dict[str, Kind] = {k.name: k for k in [
          lambda out, specs: [out["section4"]], batchable=False),
     Kind("dv", {"seeds": list, "eliminate": bool, "tables": list}, "dv_tables.m2", _dv_to_m2,
          lambda out, specs: [out], batchable=False),
+    Kind("dv_section", {"descriptor": str, "seed": int, "field": int}, "dv_sections.m2", _sections_to_m2,
+         _sections_split, batchable=False),
     Kind("probe", {"behaviour": str}, "probe.m2", _probe_to_m2, lambda out, specs: out["results"]),
     Kind("fel", {"scenario": str, "seed": int, "count": int}, batchable=False, python=_fel),
     Kind("rm_interp", {"model": str, "n": int, "seed": int, "field": int, "max_total": int}, batchable=False,

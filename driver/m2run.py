@@ -27,6 +27,14 @@ def m2_executable() -> str:
     return exe
 
 
+def gfan_executable() -> str:
+    exe = shutil.which("gfan")
+    if exe is None:
+        raise ToolMissing("gfan is not installed or not on PATH (Remark 5's universal Groebner basis runs it); "
+                          "run `make deps` (Debian package gfan)")
+    return exe
+
+
 def m2_version() -> str:
     out = subprocess.run([m2_executable(), "--version"], capture_output=True, text=True, timeout=60)
     return out.stdout.strip()

@@ -13,7 +13,7 @@ from .errors import DriverError
 from .executors import make_executor
 from .interp import support_classes
 from .interpjobs import class_specs, grouped_class_specs, table2_row
-from .m2run import m2_executable
+from .m2run import gfan_executable, m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
 from .provenance import code_version, provenance
 from .report import BAD, MISSING, OK, compare, write_table_report
@@ -63,7 +63,7 @@ RM_SPECS: dict[str, dict[str, Any]] = {
              "example14_seeds": list(range(1, 51)),
              "example14_interp": {"max_total": 6, "seeds": list(range(1, 51))},
              "table2_classes": {"max_n": 7, "seeds": [1, 2, 3], "totals": list(range(2, 9))},
-             "degree9_classes": {"max_n": 5, "seeds": [1]},
+             "degree9_classes": {"max_n": 6, "seeds": [1]},
              "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
 }
 
@@ -164,11 +164,32 @@ def assemble_classes(by_seed: dict[int, list[tuple[dict[str, Any], Any]]]) -> di
     return out
 
 
+#: deg X_[u] by random linear sections (kind dv_section, one job per row and seed): the rows of
+#: Tables 1-3 left out per profile (quick: Table 3's three largest, minutes per section each)
+DV_SECTIONS: dict[str, dict[str, Any]] = {
+    "quick": {"field": 32003, "skip": ["lambda1mu1+E+lambda2mu2", "lambda1mu1f+E+flambda2mu2",
+                                       "lambda1mu1+E+flambda2mu2"]},
+    "full": {"field": 32003, "skip": []},
+}
+
+
+def dv_row_tables() -> dict[str, str]:
+    """Each row of Tables 1-3 (its descriptor) and the computed prefix of its table."""
+    _, tables = PAPERS["dv"]
+    return {row["key"]: prefix for stem, prefix in tables if prefix.startswith("table")
+            for row in load_table(PAPER_DIR / f"{stem}.json", prefix).rows}
+
+
 def dv_jobs(profile: str) -> list[dict[str, Any]]:
+    """The DV sweep: one job for the tables and examples, and one dv_section job per row of
+    Tables 1-3 and seed (the degree counted on a random linear space)."""
     prof = get_profile(profile)
     _, tables = PAPERS["dv"]
-    return [{"kind": "dv", "seeds": list(prof.seeds), "eliminate": prof.eliminate,
-             "tables": [prefix for _, prefix in tables]}]
+    cfg = DV_SECTIONS[prof.name]
+    return ([{"kind": "dv", "seeds": list(prof.seeds), "eliminate": prof.eliminate,
+              "tables": [prefix for _, prefix in tables]}]
+            + [{"kind": "dv_section", "descriptor": desc, "seed": seed, "field": cfg["field"]}
+               for desc in dv_row_tables() if desc not in cfg["skip"] for seed in prof.seeds])
 
 
 def fel_jobs(profile: str) -> list[dict[str, Any]]:
@@ -188,7 +209,14 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
     code = code_version()  # only results of the code in this checkout count
     if paper == "dv":
         rec = store.get(specs[0])
-        return (rec.result if rec and rec.status == "done" and rec.code == code else {}), list(specs[0]["seeds"])
+        computed = dict(rec.result) if rec and rec.status == "done" and rec.code == code else {}
+        where = dv_row_tables()
+        for spec in specs[1:]:
+            rec = store.get(spec)
+            if rec is not None and rec.status == "done" and rec.code == code:
+                row = computed.setdefault(where[spec["descriptor"]], {}).setdefault(spec["descriptor"], {})
+                row.setdefault("deg_Xu_sections", {})[str(spec["seed"])] = rec.result["deg_Xu_section"]
+        return computed, list(specs[0]["seeds"])
     if paper == "fel":
         from .feljobs import aggregate
         by: dict[str, list[dict[str, Any]]] = {}
@@ -242,6 +270,10 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
         parts = where.split("/")
         spec = by_place.get("/".join(parts[:3])) or by_place.get("/".join(parts[:2]))
         return None if spec is None else f"python3 -m driver job '{canonical(spec)}'"
+    if paper == "dv":
+        by_place.update({f"{prefix}/{s['descriptor']}/deg_Xu_sections/{s['seed']}": s for s in specs
+                         if s["kind"] == "dv_section" for prefix in [dv_row_tables()[s["descriptor"]]]})
+        return lambda where: (f"python3 -m driver job '{canonical(by_place[where])}'" if where in by_place else None)
     return command_for if paper == "rm" else None
 
 
@@ -252,6 +284,8 @@ def run(paper: str, profile_name: str, *, store_path: Path = DEFAULT_STORE, sche
     specs = paper_jobs(paper, profile_name)
     if paper != "fel":
         m2_executable()  # a missing M2 is a clear error before any job starts
+    if any(s.get("options", {}).get("remark5_ugb") for s in specs):
+        gfan_executable()  # likewise gfan, which Remark 5's jobs run
     name = sweep_name(paper, profile_name)
     with Store(store_path) as store, make_executor(scheduler, workers) as ex:
         log(f"[{paper}] sweep {name}: {len(specs)} jobs, store {store_path}"

@@ -3,9 +3,11 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
+from driver import REPO_ROOT as REPO
 from driver.cli import main
 
 
@@ -85,3 +87,30 @@ def test_status_lists_failed_jobs_with_a_recompute_command(tmp_path):
     assert out.returncode == 0
     assert "rm-quick: 1 done, 1 timeout" in out.stdout
     assert "python3 -m driver job '{\"field\":32003,\"kind\":\"rm\",\"n\":2,\"seed\":5}'" in out.stdout
+
+
+def test_missing_gfan_says_make_deps(monkeypatch, capsys, tmp_path):
+    """With M2 on PATH but not gfan, the RM reproduction (Remark 5 runs gfan) stops before any
+    job with a message naming gfan and `make deps`; and the package itself says the same."""
+    import shutil
+    import subprocess
+    m2 = shutil.which("M2")
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    # everything M2's start-up script needs (dirname, ...), but no gfan
+    for d in {Path(m2).parent, Path("/usr/bin"), Path("/bin")}:
+        for f in d.iterdir():
+            if f.name != "gfan" and not (bindir / f.name).exists():
+                (bindir / f.name).symlink_to(f)
+    monkeypatch.setenv("PATH", str(bindir))
+    rc = main(["reproduce", "--paper", "rm", "--out", str(tmp_path / "out"), "--store", str(tmp_path / "s.sqlite")])
+    err = capsys.readouterr().err
+    assert rc != 0 and "gfan" in err and "make deps" in err
+    code = ('needsPackage("RigidMultiview", FileName => "' + str(REPO / "RigidMultiview.m2") + '"); '
+            'R = ZZ/101[a,b]; groebnerFanDegrees ideal(a*b)')
+    script = tmp_path / "nogfan.m2"
+    script.write_text(code + "\n")
+    # M2 started through the link (M2 also looks for programs next to its own binary)
+    out = subprocess.run([str(bindir / "M2"), "--script", str(script)], capture_output=True, text=True,
+                         env={"PATH": str(bindir), "HOME": str(tmp_path)}, timeout=300)
+    assert out.returncode != 0 and "gfan not found; install it with `make deps`" in out.stderr, out.stderr

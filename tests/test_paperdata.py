@@ -16,7 +16,7 @@ def test_every_paper_file_loads_with_sources():
 
 def test_table1_has_nine_rows_and_seven_columns():
     t = load_table(PAPER_DIR / "dv-table1.json", "table1")
-    assert len(t.rows) == 9 and len(t.columns) == 7 and len(t.cells) == 63
+    assert len(t.rows) == 9 and len(t.columns) == 8 and len(t.cells) == 72
 
 
 def test_resolve_with_wildcards_and_defaults():

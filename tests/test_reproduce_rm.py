@@ -24,7 +24,7 @@ def test_quick_rm_specs_include_the_interpolation_jobs():
     assert {s["seed"] for s in full_classes} == {1, 2, 3}
     assert all(sum(s["degree"]) <= 8 for s in full_classes)
     # degree 9: one rm_classes job per number of cameras, the largest first (the longest job)
-    assert [(s["n"], s["total"]) for s in full if s["kind"] == "rm_classes"] == [(5, 9), (4, 9), (3, 9), (2, 9)]
+    assert [(s["n"], s["total"]) for s in full if s["kind"] == "rm_classes"] == [(6, 9), (5, 9), (4, 9), (3, 9), (2, 9)]
     assert sum(1 for s in full if s["kind"] == "rm_interp" and s["model"] == "unlabeled") == 50
     # Proposition 12 runs for the extra Example 14 seeds too
     assert any(s["kind"] == "rm_section4" and s["seed"] == 2 and "proposition12" in s["parts"] for s in specs)

@@ -1,0 +1,51 @@
+"""The DV sweep's random-section jobs (kind dv_section) and where their results land: every row
+of Tables 1-3 gets deg X_[u] counted on random linear spaces, one job per seed; a seed that
+disagrees is listed with the command that recomputes it."""
+
+from __future__ import annotations
+
+from driver.jobs import run_batch
+from driver.paperdata import PAPER_DIR, load_notes, load_table
+from driver.provenance import code_version
+from driver.report import BAD, OK, compare, deviating_runs
+from driver.reproduce import DV_SECTIONS, assemble, dv_jobs, dv_row_tables, recompute_command
+from driver.store import Store
+
+
+def test_section_jobs_per_profile():
+    rows = dv_row_tables()
+    assert len(rows) == 17 and rows["lambda+F+lambda"] == "table1" and rows["lambda1+E+lambda2"] == "table2"
+    quick, full = dv_jobs("quick"), dv_jobs("full")
+    assert quick[0]["kind"] == "dv" and full[0]["kind"] == "dv"
+    q = [s for s in quick if s["kind"] == "dv_section"]
+    assert len(q) == (17 - len(DV_SECTIONS["quick"]["skip"])) * 2 and {s["seed"] for s in q} == {1, 2}
+    assert len([s for s in full if s["kind"] == "dv_section"]) == 17 * 10
+
+
+def test_section_job_runs_and_rejects_bad_input():
+    ok = run_batch([{"kind": "dv_section", "descriptor": "F+lambda", "seed": 2, "field": 32003}])[0]
+    assert ok["status"] == "done" and ok["result"]["deg_Xu_section"] == 8, ok
+    bad = run_batch([{"kind": "dv_section", "descriptor": "F+mu", "seed": 2, "field": 32003}])[0]
+    assert bad["status"] == "failed" and "unknown descriptor F+mu" in bad["error"]
+    notprime = run_batch([{"kind": "dv_section", "descriptor": "F+lambda", "seed": 2, "field": 32004}])[0]
+    assert notprime["status"] == "failed" and "field must be a prime" in notprime["error"]
+
+
+def test_sections_are_assembled_and_a_deviating_seed_is_listed(tmp_path):
+    specs = [{"kind": "dv", "seeds": [1, 2], "eliminate": True, "tables": ["table1"]}] + [
+        {"kind": "dv_section", "descriptor": "F+lambda", "seed": s, "field": 32003} for s in (1, 2)]
+    code = code_version()
+    with Store(tmp_path / "s.sqlite") as store:
+        store.record("dv-quick", specs[0], "done", result={"table1": {"F+lambda": {"deg_Xu": 8}}}, code=code)
+        store.record("dv-quick", specs[1], "done", result={"deg_Xu_section": 8, "ms": 1}, code=code)
+        store.record("dv-quick", specs[2], "done", result={"deg_Xu_section": 9, "ms": 1}, code=code)
+        computed, seeds = assemble("dv", specs, store)
+    assert seeds == [1, 2]
+    assert computed["table1"]["F+lambda"] == {"deg_Xu": 8, "deg_Xu_sections": {"1": 8, "2": 9}}
+    table = load_table(PAPER_DIR / "dv-table1.json", "table1")
+    verdicts = {v.cell.ident: v for v in compare(table, computed, load_notes("dv"))}
+    assert verdicts["Table 1/F+lambda/deg_Xu"].status == OK
+    assert verdicts["Table 1/F+lambda/deg_Xu_sections"].status == BAD
+    lines = deviating_runs(list(verdicts.values()), recompute_command("dv", specs))
+    assert len(lines) == 1 and "table1/F+lambda/deg_Xu_sections/2" in lines[0]
+    assert '"descriptor":"F+lambda"' in lines[0] and '"seed":2' in lines[0]
