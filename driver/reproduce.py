@@ -11,7 +11,7 @@ from typing import Any
 from . import REPO_ROOT
 from .errors import DriverError
 from .executors import make_executor
-from .interp import support_classes
+from .interp import multidegrees, support_classes
 from .interpjobs import class_specs, grouped_class_specs, table2_row
 from .m2run import gfan_executable, m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
@@ -56,6 +56,7 @@ RM_SPECS: dict[str, dict[str, Any]] = {
               "theorem7": True, "corollary9": True, "remark5_ugb": [1], "example14_seeds": [1, 2],
               "example14_interp": {"max_total": 5, "seeds": [1]},
               "table2_classes": {"max_n": 7, "seeds": [1], "totals": list(range(2, 9))},
+              "interp_multidegrees": {"n": [2, 3], "seeds": [1], "max_total": 8},
               "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": list(range(1, 21))}, "betti3": True,
@@ -64,6 +65,7 @@ RM_SPECS: dict[str, dict[str, Any]] = {
              "example14_interp": {"max_total": 6, "seeds": list(range(1, 51))},
              "table2_classes": {"max_n": 7, "seeds": [1, 2, 3], "totals": list(range(2, 9))},
              "degree9_classes": {"max_n": 6, "seeds": [1]},
+             "interp_multidegrees": {"n": [2, 3], "seeds": [1], "max_total": 8},
              "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
 }
 
@@ -119,6 +121,12 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
         for seed in e14i["seeds"]:
             specs.append({"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": seed, "field": field,
                           "max_total": e14i["max_total"]})
+    # the validation per multidegree: every multidegree of total degree <= 8 for n = 2 and 3 by
+    # interpolation (model "rigid"), against the eliminated ideal of the same cameras
+    mv = cfg.get("interp_multidegrees")
+    if mv:
+        specs += [{"kind": "rm_interp", "model": "rigid", "n": n, "seed": seed, "field": field,
+                   "max_total": mv["max_total"]} for n in mv["n"] for seed in mv["seeds"]]
     # Table 2 and Conjecture 6 by interpolation (no elimination; driver/interpjobs.py): one job per
     # class of multidegrees involving all k cameras, k = 2..max_n, total degree <= 8; in the full
     # profile also total degree 9 for k <= 5
@@ -244,12 +252,15 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
             seeds.add(spec["seed"])
         elif spec["kind"] in ("rm_class", "rm_classes"):
             continue
+        elif spec["kind"] == "rm_interp" and spec["model"] == "rigid":
+            computed.setdefault("interp", {}).setdefault(f"multidegrees_n{spec['n']}", {})[str(spec["seed"])] = \
+                rec.result
         elif spec["kind"] == "rm_interp":
             computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {})["example14_interp"] = rec.result
         else:
             computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {}).update(rec.result)
     if classes:
-        computed["interp"] = assemble_classes(classes)
+        computed.setdefault("interp", {}).update(assemble_classes(classes))
     return computed, sorted(seeds)
 
 
@@ -263,6 +274,8 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
     by_place.update({f"interp/n{n}/{s['seed']}": {"kind": "rm_interp", "model": "table2", "n": n, "seed": s["seed"],
                                                    "field": s["field"], "max_total": 8}
                      for s in specs if s["kind"] == "rm_class" for n in range(s["n"], 8)})
+    by_place.update({f"interp/multidegrees_n{s['n']}/{s['seed']}": s for s in specs
+                     if s["kind"] == "rm_interp" and s["model"] == "rigid"})
     # a degree-9 row: the job of the classes involving all n cameras (those of fewer are rows above)
     by_place.update({f"interp/n{s['n']}_degree9/{s['seed']}": s for s in specs if s["kind"] == "rm_classes"})
 
@@ -387,6 +400,41 @@ def paper_class(d: tuple[int, ...]) -> tuple[int, ...]:
     return max(a + b, b + a)
 
 
+def multidegree_validation_lines(computed: dict[str, Any]) -> list[str]:
+    """Every multidegree of total degree <= max_total (n = 2, 3): the interpolation's count of
+    minimal generators against the eliminated ideal's for the same cameras (its count per paper
+    class, which M2 checked to be constant on the class)."""
+    lines: list[str] = []
+    interp = computed.get("interp", {})
+    for key in sorted(k for k in interp if k.startswith("multidegrees_n")):
+        n = int(key.removeprefix("multidegrees_n"))
+        for seed, res in sorted(interp[key].items(), key=lambda kv: int(kv[0])):
+            elim = computed.get(f"n{n}", {}).get(seed, {}).get("classes")
+            if not lines:
+                lines += ["", "#### Validation per multidegree (same cameras)", "",
+                          "| n | seed | multidegrees | with generators | interpolation = elimination | CPU s |",
+                          "|---|---|---|---|---|---|"]
+            if elim is None or not elim.get("constant_on_orbits") or res.get("skipped"):
+                lines.append(f"| {n} | {seed} | - | - | not comparable (no elimination result, counts not "
+                             f"constant on the paper's classes, or skipped pieces) | {res['interp_seconds']} |")
+                continue
+            bad, total, nonzero = {}, 0, 0
+            for t in range(1, res["max_total"] + 1):
+                for d in multidegrees(2 * n, t):
+                    k = "".join(map(str, d))
+                    ours = res["degrees"].get(k, 0)
+                    theirs = elim["counts"].get("".join(map(str, paper_class(d))), 0)
+                    total += 1
+                    nonzero += ours > 0
+                    if ours != theirs:
+                        bad[k] = (ours, theirs)
+            shown = dict(list(bad.items())[:10])
+            lines.append(f"| {n} | {seed} | {total} (total degree <= {res['max_total']}) | {nonzero} | "
+                         + ("✓" if not bad else f"✗ {len(bad)} differ (ours, elimination): {shown}")
+                         + f" | {res['interp_seconds']} |")
+    return lines
+
+
 def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
     """The rows by interpolation (n up to 7), the degree-9 rows, and the validation: for the same
     cameras (randomCameras(n, Seed => s)), the count of every class involving all n cameras equals
@@ -395,7 +443,7 @@ def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
     rows = sorted((k for k in interp if k[1:].isdigit()), key=lambda k: int(k[1:]))
     degree9 = sorted(k for k in interp if k.endswith("_degree9"))
     if not rows and not degree9:
-        return []
+        return multidegree_validation_lines(computed)
     lines = ["", "### By interpolation (driver/interp.py, one job per class of multidegrees)"]
     if rows:
         lines += ["", "| n | seed | by total degree | total | most cameras in a generator | all n cameras | jobs | CPU s |",
@@ -420,6 +468,7 @@ def conjecture6_interp_lines(computed: dict[str, Any]) -> list[str]:
     lines += ["", "Limits: the ranks are probabilistic (20 points beyond each rank, one prime 32003), one random "
               "camera set per number of cameras, and only the total degrees listed are examined: evidence for "
               "Conjecture 6, not a proof."]
+    lines += multidegree_validation_lines(computed)
     if rows:
         lines += ["", "#### Validation against elimination (same cameras)", "",
                   "| n | seed | classes involving all n cameras | interpolation = elimination |", "|---|---|---|---|"]

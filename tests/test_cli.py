@@ -94,14 +94,18 @@ def test_missing_gfan_says_make_deps(monkeypatch, capsys, tmp_path):
     job with a message naming gfan and `make deps`; and the package itself says the same."""
     import shutil
     import subprocess
-    m2 = shutil.which("M2")
-    bindir = tmp_path / "bin"
-    bindir.mkdir()
-    # everything M2's start-up script needs (dirname, ...), but no gfan
-    for d in {Path(m2).parent, Path("/usr/bin"), Path("/bin")}:
-        for f in d.iterdir():
-            if f.name != "gfan" and not (bindir / f.name).exists():
-                (bindir / f.name).symlink_to(f)
+    m2 = Path(shutil.which("M2")).resolve()
+    # a copy of M2's prefix without gfan: M2 finds its files, and its programs, relative to the
+    # directory it was started from (bin/../share/Macaulay2, ...), and gfan sits next to M2
+    prefix = tmp_path / "prefix"
+    bindir = prefix / "bin"
+    bindir.mkdir(parents=True)
+    for entry in m2.parent.parent.iterdir():
+        if entry.name != "bin":
+            (prefix / entry.name).symlink_to(entry)
+    for f in m2.parent.iterdir():   # everything M2's start-up script needs (dirname, ...), but no gfan
+        if f.name != "gfan":
+            (bindir / f.name).symlink_to(f)
     monkeypatch.setenv("PATH", str(bindir))
     rc = main(["reproduce", "--paper", "rm", "--out", str(tmp_path / "out"), "--store", str(tmp_path / "s.sqlite")])
     err = capsys.readouterr().err

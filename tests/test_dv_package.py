@@ -25,8 +25,13 @@ def computed(m2_available):
 
 @pytest.mark.parametrize("stem,prefix", [("dv-table1", "table1"), ("dv-table2", "table2")])
 def test_tables_1_and_2_reproduce_every_cell(computed, stem, prefix):
+    """Every cell, the degree on a random linear section (seed 1, dv_sections.m2) included."""
     table = load_table(PAPER_DIR / f"{stem}.json", prefix)
-    bad = [v.cell.ident for v in compare(table, computed, load_notes("dv")) if v.status != OK]
+    rows = {desc: dict(row) for desc, row in computed[prefix].items()}
+    for desc, row in rows.items():
+        out = run_script("dv_sections.m2", {"descriptor": desc, "field": 32003, "seeds": [1]}, timeout=300)
+        row["deg_Xu_sections"] = {"1": out["sections"]["1"]["deg_Xu_section"]}
+    bad = [v.cell.ident for v in compare(table, {prefix: rows}, load_notes("dv")) if v.status != OK]
     assert bad == []
 
 

@@ -13,7 +13,8 @@ from driver.store import Store
 def test_quick_rm_specs_include_the_interpolation_jobs():
     specs = rm_jobs("quick")
     interp = [s for s in specs if s["kind"] == "rm_interp"]
-    assert {(s["model"], s["n"]) for s in interp} == {("unlabeled", 2)}
+    assert {(s["model"], s["n"]) for s in interp} == {("unlabeled", 2), ("rigid", 2), ("rigid", 3)}
+    assert all(s["max_total"] == 8 for s in interp if s["model"] == "rigid")
     classes = [s for s in specs if s["kind"] == "rm_class"]
     # every class of multidegrees involving all k cameras, k = 2..7, total degree 2..8, seed 1
     assert len(classes) == sum(len(support_classes(k, t)) for k in range(2, 8) for t in range(2, 9))
@@ -127,3 +128,17 @@ def test_degree9_rows_come_from_grouped_jobs(tmp_path):
     assert '"rm_classes"' in recompute_command("rm", jobs)("interp/n5_degree9/1/num_gens")
     text = "\n".join(conjecture6_interp_lines(computed))
     assert "Total degree 9, n = 5, seed 1: 0 minimal generators (4 jobs" in text and "settled" in text
+
+
+def test_validation_per_multidegree():
+    """Every multidegree of total degree <= 8 (n = 2): the interpolation's count against the
+    elimination's count for the paper class containing it; a difference is shown."""
+    from driver.reproduce import multidegree_validation_lines
+    elim = {"classes": {"constant_on_orbits": True, "counts": {"1100": 1, "2222": 9}}}
+    res = {"degrees": {"1100": 1, "0011": 1, "2222": 9}, "max_total": 8, "skipped": [], "interp_seconds": 2.0}
+    text = "\n".join(multidegree_validation_lines({"n2": {"1": elim}, "interp": {"multidegrees_n2": {"1": res}}}))
+    assert "| 2 | 1 | 494 (total degree <= 8) | 3 | ✓ | 2.0 |" in text
+    wrong = dict(res, degrees={"1100": 1, "2222": 9})
+    text = "\n".join(multidegree_validation_lines({"n2": {"1": elim}, "interp": {"multidegrees_n2": {"1": wrong}}}))
+    assert "✗ 1 differ (ours, elimination): {'0011': (0, 1)}" in text
+    assert "not comparable" in "\n".join(multidegree_validation_lines({"interp": {"multidegrees_n2": {"1": res}}}))
