@@ -262,6 +262,10 @@ assert(sectionDegree(distortionIdeal(twoViewModel "E", distortionConfiguration "
 R = QQ[a,b,c];
 assert(sectionDegree(ideal(a^2 + b*c), CoefficientRing => ZZ/101) == 2);
 assert(try (sectionDegree ideal(a^2 + b); false) else true);
+-- over ZZ/2 the random linear space is special for some seeds: seed 3 meets the line V(a) in
+-- positive dimension (an error naming the seed), seed 1 in one point
+assert(sectionDegree(ideal a, RandomSeed => 1, CoefficientRing => ZZ/2) == 1);
+assert(try (sectionDegree(ideal a, RandomSeed => 3, CoefficientRing => ZZ/2); false) else true);
 assert(try (sectionDegree(ideal a, CoefficientRing => QQ); false) else true);
 assert(try (sectionDegree(ideal a, RandomSeed => "x"); false) else true);
 S = QQ[x, y, Degrees => {1, 2}];

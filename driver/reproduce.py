@@ -128,8 +128,7 @@ def rm_jobs(profile: str) -> list[dict[str, Any]]:
         specs += [{"kind": "rm_interp", "model": "rigid", "n": n, "seed": seed, "field": field,
                    "max_total": mv["max_total"]} for n in mv["n"] for seed in mv["seeds"]]
     # Table 2 and Conjecture 6 by interpolation (no elimination; driver/interpjobs.py): one job per
-    # class of multidegrees involving all k cameras, k = 2..max_n, total degree <= 8; in the full
-    # profile also total degree 9 for k <= 5
+    # class of multidegrees involving all k cameras, k = 2..max_n, total degree <= 8
     t2 = cfg.get("table2_classes")
     if t2:
         for seed in t2["seeds"]:
@@ -151,9 +150,9 @@ def _class_rows(spec: dict[str, Any], res: Any) -> tuple[int, list[dict[str, Any
 
 
 def assemble_classes(by_seed: dict[int, list[tuple[dict[str, Any], Any]]]) -> dict[str, Any]:
-    """Table 2's rows (total degree <= 8) and the degree-9 check from the rm_class jobs, per seed:
-    a row for n cameras only when every class job of k <= n cameras for that seed has a result
-    (rec is None otherwise)."""
+    """Table 2's rows (total degree <= 8) and the degree-9 check from the rm_class and rm_classes
+    jobs, per seed: a row for n cameras only when every class job of k <= n cameras for that seed
+    has a result (rec is None otherwise)."""
     out: dict[str, Any] = {}
     for seed, jobs in by_seed.items():
         for label, totals in (("", list(range(2, 9))), ("_degree9", [9])):
