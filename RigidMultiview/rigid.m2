@@ -29,8 +29,11 @@
 -- m_j; hence (prod_j l_j)^N J_A lies in J2, and J_A = J2 : (prod_j l_j)^infinity (the
 -- saturation lies in J_A, which is prime and contains no such product).  For n <= 3 no focal
 -- point lies in the chart (they are coordinate points with X_3 = 0) and J_A = J2; for n >= 4
--- one saturation by a linear form of v_1 per focal point f_4, f_5, ... .  Measured: n = 3 in
--- 1.1 s instead of 3.5 s, n = 4 in about 40 s (+ 18 s for the saturation) instead of 125 s.
+-- one saturation by a linear form of v_1 per focal point f_4, f_5, ... .  The first (f_4) is by
+-- the variable v_(1,0): stage 2 puts it last in its order, and the saturation is read off the
+-- eliminated basis (bayerSaturate); f_5, f_6, ... use saturate.  Measured (ZZ/32003, seed 1):
+-- n = 3 in 1.1 s instead of 3.5 s one-stage; n = 4 in about 43 s (stage 2 36 s, minimal
+-- generators 6 s; saturate took 20 s more before) instead of 125 s.
 
 distanceRing = memoize (kk -> (x := local X; y := local Y; kk(monoid[x_0 .. x_3, y_0 .. y_3])))
 
@@ -158,6 +161,16 @@ normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     say("minimal generators: " | toString numgens Jp);
     (Jp, M))
 
+-- J : x^infinity for an ideal whose generators E are a Groebner basis for an order that is
+-- reverse lexicographic with the variable x last on the monomials of E (Bayer): the quotients
+-- g / x^k are a Groebner basis of the saturation, with k the power of x in the leading monomial
+-- (for homogeneous g, x^k divides in(g) exactly when it divides g).  E must be homogeneous for the
+-- standard grading.  Written here because M2's saturate recomputes a basis (20 s for n = 4) that
+-- the elimination already has.
+bayerSaturate = (E, x) -> (
+    i := index x;
+    matrix{apply(flatten entries E, g -> g // x^((first exponents leadMonomial g)#i))})
+
 -- "TwoStage": X, then Y (see the comment at the top for why the saturation makes it exact)
 twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     kk := ring first A;
@@ -166,6 +179,20 @@ twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     R := rigidRing(n, CoefficientRing => kk);
     (U, V) := pointMatrices R;
     x := local x; y := local y;
+    -- the focal points in the chart Y_3 = 1 (normal form: columns of N^-1 f_j), each with a linear
+    -- form of v_1 vanishing at A'_1 f_j
+    Ninv := inverse N;
+    forms := for f in apply(A, focalPoint) list (
+        fp := Ninv * f;
+        if fp_(3, 0) == 0 then continue;
+        e := Ap#0 * fp;
+        if e_(0, 0) != 0 or e_(1, 0) != 0 then e_(1, 0) * R_(3 * n) - e_(0, 0) * R_(3 * n + 1)
+        else R_(3 * n));
+    -- the first of them is a variable (f_4 has A'_1 f_4 = (0,0,1), so the form is v_(1,0)); in
+    -- stage 2 it is the last variable, so that the eliminated basis is a reverse lexicographic
+    -- basis with it last and its saturation is read off by bayerSaturate (no further basis)
+    bayerVar := if #forms > 0 and member(forms#0, gens R) then forms#0;
+    order2 := if bayerVar === null then gens R else delete(bayerVar, gens R) | {bayerVar};
     -- stage 1: k[x, y, u], eliminate x
     S1 := kk(monoid[x_0 .. x_2, y_0 .. y_2, take(gens R, 3 * n), MonomialOrder => Eliminate 3]);
     X := matrix{{S1_0}, {S1_1}, {S1_2}, {1_S1}}; Y1 := matrix{{S1_3}, {S1_4}, {S1_5}, {1_S1}};
@@ -173,23 +200,22 @@ twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     I1 := graphMinors(Ap, X, toS1 U) + ideal substituteConstraint(Q, sub(N, S1) * X, sub(N, S1) * Y1);
     K1 := selectInSubring(1, graphBasis(I1, gbStrategy));
     say("stage 1 (X eliminated): " | toString numcols K1 | " elements");
-    -- stage 2: k[y, u, v], eliminate y
-    S2 := kk(monoid[y_0 .. y_2, gens R, MonomialOrder => Eliminate 3]);
+    -- stage 2: k[y, u, v] with the variables of R in the order order2, eliminate y
+    S2 := kk(monoid[y_0 .. y_2, order2, MonomialOrder => Eliminate 3]);
     Y := matrix{{S2_0}, {S2_1}, {S2_2}, {1_S2}};
-    toS2 := map(S2, R, drop(gens S2, 3));
-    I2 := ideal (map(S2, S1, toList(3 : 0_S2) | take(gens S2, 3 + 3 * n))) K1
+    toS2 := map(S2, R, apply(gens R, w -> S2_(3 + position(order2, z -> z == w))));
+    I2 := ideal (map(S2, S1, toList(3 : 0_S2) | {S2_0, S2_1, S2_2} | apply(take(gens R, 3 * n), w -> toS2 w))) K1
         + graphMinors(Ap, Y, toS2 V);
-    J2 := trim ideal (map(R, S2, toList(3 : 0_R) | gens R)) selectInSubring(1, graphBasis(I2, gbStrategy));
-    say("stage 2 (Y eliminated): " | toString numgens J2 | " generators");
-    -- the focal points in the chart Y_3 = 1 (normal form: columns of N^-1 f_j), each with a linear
-    -- form of v_1 vanishing at A'_1 f_j
-    Ninv := inverse N;
-    for f in apply(A, focalPoint) do (
-        fp := Ninv * f;
-        if fp_(3, 0) == 0 then continue;
-        e := Ap#0 * fp;
-        l := if e_(0, 0) != 0 or e_(1, 0) != 0 then e_(1, 0) * R_(3 * n) - e_(0, 0) * R_(3 * n + 1)
-            else R_(3 * n);
+    E := selectInSubring(1, graphBasis(I2, gbStrategy));
+    say("stage 2 (Y eliminated): " | toString numcols E | " elements");
+    if bayerVar =!= null then (
+        -- away from y the Eliminate order is grevlex in the order order2, which ends with bayerVar
+        E = bayerSaturate(E, S2_(numgens S2 - 1));
+        say "saturated by v_(1,0) (the focal point f_4 in the chart; Bayer, from the stage-2 basis)");
+    J2 := ideal (map(R, S2, toList(3 : 0_R) | order2)) E;
+    for l in (if bayerVar === null then forms else drop(forms, 1)) do (
         J2 = saturate(J2, l);
         say "saturated by a linear form of v_1 (a focal point in the chart)");
-    (trim J2, M))
+    J2 = trim J2;
+    say("minimal generators: " | toString numgens J2);
+    (J2, M))

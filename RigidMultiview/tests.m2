@@ -289,3 +289,16 @@ Q = x_0*y_3 - x_3*y_0 + 2*(x_1*y_3 - x_3*y_1) + 3*(x_2*y_3 - x_3*y_2) + x_3*y_3;
 assert(rigidMultiviewIdeal(B, Constraint => Q) == rigidMultiviewIdeal(B, Constraint => Q, Strategy => "Eliminate"));
 assert(try (rigidMultiviewIdeal(B, Strategy => "ThreeStage"); false) else true);
 ///
+
+-- bayerSaturate (the two-stage strategy's saturation for n >= 4) equals saturate, also where
+-- basis elements are divisible by the last variable
+TEST ///
+debug RigidMultiview;
+S = ZZ/32003[a, b, c, d];
+I = ideal(a*d - b*c, b*d^2, c^3);
+E = gens gb I;
+assert(any(flatten entries E, g -> g % d == 0));
+assert(ideal bayerSaturate(E, d) == saturate(I, d) and saturate(I, d) != I);
+I = ideal(a*d - b*c, b*d^2 - c^3, a * d^3);
+assert(ideal bayerSaturate(gens gb I, d) == saturate(I, d));
+///
