@@ -9,7 +9,7 @@ newPackage(
     Authors => {{Name => "Algebraic Vision project"}},
     Headline => "rational normal scrolls, Cayley varieties and distortion varieties",
     Keywords => {"Algebraic Geometry", "Toric Geometry"},
-    PackageImports => {"Elimination", "FourTiTwo"},
+    PackageImports => {"Elimination", "FourTiTwo", "Polyhedra"},
     AuxiliaryFiles => true,
     DebuggingMode => false
     )
@@ -25,7 +25,9 @@ export {
     -- multi-parameter: Prop 4.2
     "isIteratedConfiguration", "iteratedSteps",
     -- two-view models and their distortion configurations
-    "twoViewModel", "distortionConfiguration", "twoViewModelNames", "twoViewDescriptors",
+    "twoViewModel", "distortionConfiguration", "twoViewModelNames", "twoViewDescriptors", "twoViewParametrization",
+    -- tropical varieties (Section 4.2, Table 4, Theorem 4.4)
+    "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Symmetries", "Tries", "Candidates",
     -- Section 5: the f+E+lambda minimal problem, off-line
     "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable", "RandomSeed"
     }
@@ -36,6 +38,7 @@ load "./DistortionVarieties/distort.m2"
 load "./DistortionVarieties/ideals.m2"
 load "./DistortionVarieties/degrees.m2"
 load "./DistortionVarieties/models.m2"
+load "./DistortionVarieties/tropical.m2"
 load "./DistortionVarieties/solver.m2"
 
 beginDocumentation()

@@ -663,3 +663,232 @@ Description
 SeeAlso
   fELambdaGenerators
 ///
+
+doc ///
+Key
+  tropicalFan
+  (tropicalFan, Ideal)
+  [tropicalFan, Parametrization]
+  [tropicalFan, Symmetries]
+  [tropicalFan, RandomSeed]
+  [tropicalFan, Tries]
+  [tropicalFan, Verbose]
+  Parametrization
+  Symmetries
+  Tries
+  TropicalFan
+Headline
+  the tropical variety of a homogeneous prime ideal, through gfan (Section 4.2)
+Usage
+  T = tropicalFan(I, Parametrization => phi, Symmetries => S)
+Inputs
+  I:Ideal
+    homogeneous and prime, in a polynomial ring over {\tt QQ}
+  Parametrization => List
+    polynomials over {\tt QQ} (one per variable of the ring of $I$, all in one ring of
+    parameters) describing a dominant rational map onto $V(I)$; the starting cone is built
+    from a point of $V(I)$ over Puiseux series (below).  Default: gfan's own starting-cone
+    search, which can be very slow
+  Symmetries => List
+    permutations of the variables (lists of 0-based indices) that fix $I$, e.g. from
+    @TO coordinateSymmetries@; gfan then traverses one cone per orbit
+  RandomSeed => ZZ
+    seed of the random point of the parametrization
+  Tries => ZZ
+    how many random points to draw before giving up when they land in lower-dimensional cones
+  Verbose => Boolean
+    print the steps with timings
+Outputs
+  T:TropicalFan
+    a hash table with gfan's data (max convention, in $\mathbb{R}^n$ with the all-ones
+    lineality): {\tt "ambientDim"}, {\tt "dim"}, {\tt "linealityDim"}, {\tt "rays"},
+    {\tt "lineality"}, {\tt "maximalCones"} (lists of ray indices), {\tt "multiplicities"},
+    {\tt "fVector"} and {\tt "gfanOutput"}; cached in {\tt I.cache}
+Description
+  Text
+    With a parametrization $\phi$, the parameters $p_j = c_j t^{w_j}$ (random integers) give a
+    point of $V(I)$ over Puiseux series whose coordinates have valuations
+    $v_k$ = the lowest exponent of $t$ in $\phi_k$; then $\omega = -v$ lies in trop$(I)$ (max
+    convention).  It lies in the relative interior of a maximal cone exactly when the
+    homogeneity space of the initial ideal in$_\omega(I)$ has dimension $\dim I$; otherwise new
+    weights are drawn, up to {\tt Tries} times.  gfan then computes the marked pair
+    (in$_\omega(I)$, reduced Groebner basis) ({\tt _initialforms --ideal --pair}) and traverses
+    the fan ({\tt _tropicaltraverse}, with {\tt --symmetry} when symmetries are given).  For
+    the essential variety $E$ this takes about 25 seconds with its 72 coordinate symmetries,
+    where gfan's own starting-cone search did not finish in 18 minutes.
+
+    gfan is found with @TO findProgram@ (version 0.6 or newer); its fan is read here rather
+    than by gfanInterface, whose parser and Polyhedra fan take more than ten minutes for the
+    fan of $E$.  Use @TO tropicalSummary@ for the numbers of Table 4.
+  Example
+    I = twoViewModel "F";
+    T = tropicalFan(I, Parametrization => twoViewParametrization "F", Symmetries => coordinateSymmetries I)
+    T#"fVector", T#"linealityDim"
+  Text
+    Without a parametrization, gfan searches for a starting cone itself (fine for small ideals):
+  Example
+    R = QQ[a,b,c];
+    (tropicalFan ideal(a^2 + b^2 - c^2))#"rays"
+SeeAlso
+  tropicalSummary
+  coordinateSymmetries
+  twoViewParametrization
+  tropicalDegree
+///
+
+doc ///
+Key
+  tropicalSummary
+  (tropicalSummary, Ideal)
+  (tropicalSummary, TropicalFan)
+Headline
+  dimension, lineality, f-vector and multiplicities of a tropical variety (Table 4)
+Usage
+  tropicalSummary I
+  tropicalSummary T
+Inputs
+  I:Ideal
+    as for @TO tropicalFan@, which it calls with the same options
+  T:TropicalFan
+Outputs
+  :HashTable
+    {\tt "dim"} and {\tt "lineality"} in $\mathbb{R}^n/\mathbb{R}\mathbf{1}$, {\tt "fVector"}
+    (numbers of cones of dimension lineality+1, ..., dim, modulo the lineality space),
+    {\tt "multiplicities"} (a tally: multiplicity => number of maximal cones) and
+    {\tt "maximalCones"}
+Description
+  Text
+    The rows of Table 4 for the four two-view models, with their symmetries (E takes about 25
+    seconds, G about 10; {\tt make reproduce-tables} computes all four).  Our G and G' have the
+    two rows the paper prints for G' and G, in that order (finding DV-T4-swap in the report).
+  Example
+    I = twoViewModel "G'";
+    tropicalSummary(I, Parametrization => twoViewParametrization "G'", Symmetries => coordinateSymmetries I)
+SeeAlso
+  tropicalFan
+///
+
+doc ///
+Key
+  coordinateSymmetries
+  (coordinateSymmetries, Ideal)
+  [coordinateSymmetries, Candidates]
+  Candidates
+Headline
+  the coordinate permutations of a given group that fix an ideal
+Usage
+  coordinateSymmetries(I, Candidates => C)
+Inputs
+  I:Ideal
+  Candidates => Thing
+    a list of permutations (0-based) to test, or a pair {\tt (m, n)}: the row and column
+    permutations of an $m \times n$ matrix of the variables in row-major order (and the
+    transposition when $m = n$).  Default: the square matrix of the variables (9 variables:
+    the 72 symmetries of a $3 \times 3$ matrix)
+Outputs
+  :List
+    those candidates $\sigma$ with $\sigma(I) = I$, for the {\tt Symmetries} of
+    @TO tropicalFan@
+Description
+  Example
+    #coordinateSymmetries twoViewModel "E", #coordinateSymmetries twoViewModel "G", #coordinateSymmetries twoViewModel "G'"
+SeeAlso
+  tropicalFan
+///
+
+doc ///
+Key
+  twoViewParametrization
+  (twoViewParametrization, String)
+Headline
+  a rational parametrization of a two-view model
+Usage
+  twoViewParametrization name
+Inputs
+  name:String
+    "F", "E", "G", "G'", "G''" or a descriptor (its model)
+Outputs
+  :List
+    nine polynomials over {\tt QQ} ($x_{11}, x_{12}, \dots, x_{33}$): F as $UV$ ($3 \times 2$
+    times $2 \times 3$), E as $[t]_\times R(s)$ with Cayley's rotation
+    $R(s) = (1 - s^Ts)I + 2ss^T + 2[s]_\times$, and G, G', G'' as $KeK$, $eK$, $Ke$ with
+    $K = $ diag$(1,1,f)$
+Description
+  Example
+    phi = twoViewParametrization "E";
+    I = twoViewModel "E";
+    all(flatten entries gens I, g -> (map(ring first phi, ring I, phi)) g == 0)
+SeeAlso
+  tropicalFan
+///
+
+doc ///
+Key
+  tropicalDistortionCheck
+  (tropicalDistortionCheck, TropicalFan, TropicalFan, List)
+Headline
+  Theorem 4.4: trop(X_[u]) = trop(X) + rowspace(u~), checked on two computed fans
+Usage
+  tropicalDistortionCheck(T, Tu, u)
+Inputs
+  T:TropicalFan
+    trop$(X)$ for $X \subset \mathbb{P}^n$
+  Tu:TropicalFan
+    trop$(X_{[u]})$, computed directly from the ideal of $X_{[u]}$ (@TO distortionIdeal@)
+  u:List
+    the distortion vector or configuration
+Outputs
+  :HashTable
+    {\tt "dimDirect"}, {\tt "dimSum"} (projective dimensions), {\tt "directInSum"} (a relative
+    interior point of every maximal cone of {\tt Tu} lies in some cone $\sigma + $
+    rowspace$(\tilde u)$, $\sigma$ a maximal cone of trop$(X)$ re-embedded by repeating
+    coordinates), {\tt "sumInDirect"} (conversely, for every such cone of full dimension) and
+    {\tt "agree"} (all of these): the supports agree.  Membership is decided by Polyhedra's
+    @TO contains@; multiplicities are compared through @TO tropicalDegree@
+Description
+  Example
+    R = QQ[a,b,c]; X = ideal(a^2 + b^2 - c^2); u = {1,2,3};
+    tropicalDistortionCheck(tropicalFan X, tropicalFan distortionIdeal(X, u), u)
+SeeAlso
+  tropicalDegree
+///
+
+doc ///
+Key
+  tropicalDegree
+  (tropicalDegree, TropicalFan, List)
+  [tropicalDegree, RandomSeed]
+Headline
+  the degree of X_[u] from trop(X), by the method after Theorem 4.4
+Usage
+  tropicalDegree(T, u)
+Inputs
+  T:TropicalFan
+    trop$(X)$
+  u:List
+    a distortion vector or configuration with one set $u_i$ per coordinate of $X$
+  RandomSeed => ZZ
+    seed of the generic point $\xi$
+Outputs
+  :ZZ
+    the number of points, with multiplicity, of trop$(X) + $ rowspace$(\tilde u)$ and
+    $\xi + L$, $L$ the standard tropical linear space of codimension dim $X_{[u]}$
+Description
+  Text
+    For each maximal cone $\sigma$ of trop$(X)$ whose sum $K$ with the row space has full
+    dimension, the points $s$ of span $K$ with $s - \xi \in L$ (min convention: the minimum of
+    $s - \xi$ attained dim $X_{[u]} + 1$ times) are the vertices of a polyhedron, which
+    Polyhedra enumerates; those in $K$ count with multiplicity
+    $m_\sigma [\mathbb{Z}^{N+1} : L_\sigma + L_{\tilde u} + \mathbb{Z}e_{\bar\rho} + \mathbb{Z}\mathbf{1}]$.
+    This equals deg $X_{[u]}$ when the multiplication map $X \times 1_{[u]} \to X_{[u]}$ is
+    birational, as for the configurations of the paper.  The F rows of Tables 1 and 2 take
+    5 to 30 seconds, Table 3's about eight minutes.
+  Example
+    R = QQ[a,b,c]; X = ideal(a + 2*b + 3*c);
+    tropicalDegree(tropicalFan X, {1,2,3}), degree distortionIdeal(X, {1,2,3})
+    T = tropicalFan(twoViewModel "F", Parametrization => twoViewParametrization "F");
+    tropicalDegree(T, distortionConfiguration "F+lambda")
+SeeAlso
+  tropicalDistortionCheck
+  distortionDegree
+///

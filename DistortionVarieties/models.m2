@@ -147,3 +147,34 @@ twoViewModel String := Ideal => o -> name -> (
     key := (nm, kk);
     if not modelCache#?key then modelCache#key = computeModel(nm, kk);
     modelCache#key)
+
+-- rational parametrizations of the two-view models (x in row-major order x11, x12, ..., x33),
+-- used for starting cones of their tropical varieties (tropical.m2):
+--   F: x = U V with U 3x2, V 2x3 (rank at most 2);
+--   E: x = [t]_x R(s), R(s) = (1 - s.s) I + 2 s s^T + 2 [s]_x (Cayley, a scalar multiple of a
+--      rotation) and [t]_x the cross-product matrix of the translation t;
+--   G: x = K e K, G': x = e K, G'': x = K e with K = diag(1, 1, f) (inverse of diag(f, f, 1) up to
+--      scale) and e the parametrization of E.
+parametrizationRings = new MutableHashTable
+twoViewParametrization = method()
+twoViewParametrization String := List => name -> (
+    nm := if member(name, twoViewModelNames) then name else (parseDescriptor("twoViewParametrization", name))#"model";
+    if not parametrizationRings#?nm then parametrizationRings#nm = (
+        p := local p;
+        if nm == "F" then (
+            P := QQ(monoid[p_1 .. p_12]);
+            U := matrix{{P_0, P_1}, {P_2, P_3}, {P_4, P_5}};
+            V := matrix{{P_6, P_7, P_8}, {P_9, P_10, P_11}};
+            flatten entries (U * V))
+        else (
+            nf := if nm == "E" then 0 else 1;
+            P = QQ(monoid[p_1 .. p_(6 + nf)]);
+            s := transpose matrix{{P_0, P_1, P_2}};
+            t := {P_3, P_4, P_5};
+            cross := v -> matrix{{0, -v#2, v#1}, {v#2, 0, -v#0}, {-v#1, v#0, 0}};
+            Rot := (1 - (transpose s * s)_(0, 0)) * id_(P^3) + 2 * s * transpose s + 2 * cross flatten entries s;
+            e := cross t * Rot;
+            K := if nf == 1 then matrix{{1, 0, 0}, {0, 1, 0}, {0, 0, P_6}};
+            x := if nm == "E" then e else if nm == "G" then K * e * K else if nm == "G'" then e * K else K * e;
+            flatten entries x));
+    parametrizationRings#nm)

@@ -271,3 +271,68 @@ assert(try (sectionDegree(ideal a, RandomSeed => "x"); false) else true);
 S = QQ[x, y, Degrees => {1, 2}];
 assert(try (sectionDegree ideal(x^2 - y); false) else true);
 ///
+
+-- Table 4, row F: the tropical variety of det(x) from the parametrization x = U V, with the
+-- 72 symmetries, and without either (gfan's starting cone)
+TEST ///
+I = twoViewModel "F";
+S = coordinateSymmetries I;
+assert(#S == 72);
+s = tropicalSummary(I, Parametrization => twoViewParametrization "F", Symmetries => S);
+assert(s#"dim" == 7 and s#"lineality" == 4 and s#"fVector" == {9, 18, 15} and s#"multiplicities" === tally toList(15 : 1));
+assert(tropicalSummary I === s);
+///
+
+-- G' (P = X K): the f-vector the paper prints for G (finding DV-T4-swap); the same with and
+-- without symmetries and for another starting seed
+TEST ///
+I = twoViewModel "G'";
+phi = twoViewParametrization "G'";
+S = coordinateSymmetries I;
+assert(#S == 12);
+s = tropicalSummary(I, Parametrization => phi, Symmetries => S);
+assert(s#"fVector" == {32, 213, 603, 780, 390} and s#"multiplicities" === new Tally from {1 => 336, 2 => 54});
+assert(tropicalSummary(I, Parametrization => phi, RandomSeed => 5) === s);
+///
+
+-- Theorem 4.4 and the tropical degree on Example 2.1 (u = (1,2,3)) and Example 4.1
+TEST ///
+R = QQ[a,b,c];
+for X in {ideal(a^2 + b^2 - c^2), ideal(b + 2*c), ideal(a - 2*c, b - 3*c)} do (
+    T := tropicalFan X;
+    J := distortionIdeal(X, {1,2,3});
+    assert((tropicalDistortionCheck(T, tropicalFan J, {1,2,3}))#"agree");
+    assert(tropicalDegree(T, {1,2,3}) == degree J));
+assert(tropicalDegree(tropicalFan ideal(a^2 + b^2 - c^2), {1,2,3}) == 10);
+u = {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}};
+X = ideal(a^2 + b^2 - c^2);
+assert(tropicalDegree(tropicalFan X, u) == 10 and degree distortionIdeal(X, u) == 10);
+-- a wrong fan for X_[u] is caught (the supports are compared: a general line would have the
+-- same support as the conic, three rays; the line b + 2c does not)
+c = tropicalDistortionCheck(tropicalFan X, tropicalFan distortionIdeal(ideal(b + 2*c), {1,2,3}), {1,2,3});
+assert(not c#"agree");
+///
+
+-- bad input for the tropical functions
+TEST ///
+R = QQ[a,b,c];
+assert(try (tropicalFan ideal(a^2 - b); false) else true);                        -- not homogeneous
+assert(try (tropicalFan ideal(a*b); false) else true);                            -- not prime
+assert(try (tropicalFan ideal(a^2 - b^2, c); false) else true);                   -- not prime
+assert(try (tropicalFan(ideal(a - b), Symmetries => {{1, 0}}); false) else true); -- not a permutation of 0..2
+assert(try (tropicalFan(ideal(a - 2*b), Symmetries => {{1, 0, 2}}); false) else true); -- does not fix I
+assert(try (tropicalFan(ideal(a - b), Parametrization => {1, 2}); false) else true);    -- wrong length
+P = QQ[s,t];
+assert(try (tropicalFan(ideal(a - b), Parametrization => {s, t, s + t}); false) else true); -- not on V(I)
+assert(try (tropicalFan(ideal(a - b), Parametrization => {s, s, 0_P}); false) else true);  -- a zero coordinate
+S = ZZ/101[x,y,z];
+assert(try (tropicalFan ideal(x - y); false) else true);                          -- not over QQ
+assert(try (coordinateSymmetries(ideal(a - b), Candidates => (2, 2)); false) else true);
+assert(try (tropicalDegree(tropicalFan ideal(a - b), {1, 2}); false) else true); -- wrong number of u_i
+-- gfan's failures become errors naming the program
+debug DistortionVarieties
+assert(try (runGfan("test", "_nosuchprogram", ""); false) else true);
+-- retries: with one try the first random point of E lands in a lower-dimensional cone
+E = twoViewModel "E";
+assert(try (tropicalFan(E, Parametrization => twoViewParametrization "E", RandomSeed => 0, Tries => 1); false) else true);
+///

@@ -23,8 +23,10 @@ def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> d
         return bench_solver(log)
     if paper == "interp":
         return bench_interp(timeout, log)
+    if paper == "tropical":
+        return bench_tropical(timeout, log)
     if paper not in SCRIPTS:
-        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}, driver, solver or interp")
+        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}, driver, solver, interp or tropical")
     if repeats < 1:
         raise DriverError("--repeats must be at least 1")
     if paper == "rm":
@@ -60,6 +62,40 @@ def bench_rm(timeout: float, log=print) -> dict:
             f"{'-' if plain is None else f'{plain / 1000:.2f}':>9} {ratio}"
             + ("" if r.get("one_stage_equal", True) else "  (one-stage result differs!)"))
     return res
+
+
+def bench_tropical(timeout: float, log=print) -> dict:
+    """Table 4: each model's tropical variety through gfan, with and without its coordinate
+    symmetries, in the same run (wall seconds of the job, M2 start-up included)."""
+    import time
+
+    from .jobs import run_batch
+    log("[tropical] Table 4 rows: tropicalFan from the parametrization's starting cone, gfan _tropicaltraverse "
+        f"with --symmetry vs without (timeout {timeout:g} s each) ...")
+    log(f"{'model':>5} {'symmetries':>10} {'with':>9} {'without':>9} {'ratio':>6}  f-vector")
+    rows = []
+    for model in ("F", "E", "G", "G'"):
+        row: dict = {"model": model}
+        for sym in (True, False):
+            t0 = time.monotonic()
+            out = run_batch([{"kind": "dv_tropical", "model": model, "symmetry": sym, "seed": 0}], timeout=timeout)[0]
+            key = "with" if sym else "without"
+            row[key] = time.monotonic() - t0 if out["status"] == "done" else None
+            if out["status"] == "done":
+                row.setdefault("f_vector", out["result"]["f_vector"])
+                if sym:
+                    row["symmetries"] = out["result"]["symmetries"]
+                elif out["result"]["f_vector"] != row["f_vector"]:
+                    row["mismatch"] = True
+            else:
+                row[key + "_status"] = out["status"]
+        w, wo = row.get("with"), row.get("without")
+        log(f"{model:>5} {row.get('symmetries', '-'):>10} {'-' if w is None else f'{w:.1f}':>9} "
+            f"{'-' if wo is None else f'{wo:.1f}':>9} {'-' if not (w and wo) else f'{wo / w:.1f}':>6}  "
+            f"{row.get('f_vector')}" + ("  (fans differ!)" if row.get("mismatch") else "")
+            + ("" if wo is not None else f"  (without symmetry: {row.get('without_status')})"))
+        rows.append(row)
+    return {"rows": rows}
 
 
 def bench_driver(log=print, seeds: int = 4) -> dict:

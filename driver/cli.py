@@ -186,9 +186,10 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="time the packages' strategies against plain elimination",
                        description="Time each table row by the package's strategy and by plain "
                                    "elimination in the same run; print ratios.")
-    b.add_argument("--paper", choices=sorted(PAPERS) + ["driver", "solver", "interp"], default="dv",
-                   help="dv, rm, driver (job overhead, batching, local pool vs Dask), solver (f+E+λ) or "
-                        "interp (interpolation vs elimination, 1 vs 2 workers)")
+    b.add_argument("--paper", choices=sorted(PAPERS) + ["driver", "solver", "interp", "tropical"], default="dv",
+                   help="dv, rm, driver (job overhead, batching, local pool vs Dask), solver (f+E+λ), "
+                        "interp (interpolation vs elimination, 1 vs 2 workers) or tropical (Table 4 with "
+                        "and without symmetry)")
     b.add_argument("--repeats", type=int, default=3, help="repetitions per timing; the minimum is reported")
     b.add_argument("--timeout", type=float, default=3600.0)
     b.set_defaults(func=_bench)

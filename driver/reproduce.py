@@ -39,7 +39,7 @@ PROFILES: dict[str, Profile] = {
 #: paper -> (M2 script, [(paper file stem, computed prefix)])
 PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
     "dv": ("dv_tables.m2", [("dv-table1", "table1"), ("dv-table2", "table2"),
-                            ("dv-table3", "table3"), ("dv-examples", "examples")]),
+                            ("dv-table3", "table3"), ("dv-table4", "table4"), ("dv-examples", "examples")]),
     "rm": ("rm_tables.m2", [("rm-results", ""), ("rm-table2", "")]),
     "fel": ("", [("dv-solver", "")]),
 }
@@ -183,8 +183,19 @@ DV_SECTIONS: dict[str, dict[str, Any]] = {
 def dv_row_tables() -> dict[str, str]:
     """Each row of Tables 1-3 (its descriptor) and the computed prefix of its table."""
     _, tables = PAPERS["dv"]
-    return {row["key"]: prefix for stem, prefix in tables if prefix.startswith("table")
+    return {row["key"]: prefix for stem, prefix in tables if prefix in ("table1", "table2", "table3")
             for row in load_table(PAPER_DIR / f"{stem}.json", prefix).rows}
+
+
+#: Table 4: the tropical varieties of the four two-view models (kind dv_tropical, gfan), each
+#: traversed with the model's coordinate symmetries from a starting cone of its parametrization
+DV_TROPICAL_MODELS = ["F", "E", "G", "G'"]
+#: deg X_[u] by the method after Theorem 4.4 (kind dv_tropical_degree): the rows of F per profile
+#: (Table 3's takes about 8 minutes of vertex enumeration, so only the full profile has it)
+DV_TROPICAL_DEGREES: dict[str, list[str]] = {
+    "quick": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2"],
+    "full": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "lambda1mu1+F+lambda2mu2"],
+}
 
 
 def dv_jobs(profile: str) -> list[dict[str, Any]]:
@@ -196,7 +207,10 @@ def dv_jobs(profile: str) -> list[dict[str, Any]]:
     return ([{"kind": "dv", "seeds": list(prof.seeds), "eliminate": prof.eliminate,
               "tables": [prefix for _, prefix in tables]}]
             + [{"kind": "dv_section", "descriptor": desc, "seed": seed, "field": cfg["field"]}
-               for desc in dv_row_tables() if desc not in cfg["skip"] for seed in prof.seeds])
+               for desc in dv_row_tables() if desc not in cfg["skip"] for seed in prof.seeds]
+            + [{"kind": "dv_tropical", "model": m, "symmetry": True, "seed": 0} for m in DV_TROPICAL_MODELS]
+            + [{"kind": "dv_tropical_degree", "descriptor": d, "seed": 0} for d in DV_TROPICAL_DEGREES[prof.name]]
+            + [{"kind": "dv_theorem44", "seed": 0}])
 
 
 def fel_jobs(profile: str) -> list[dict[str, Any]]:
@@ -220,7 +234,15 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
         where = dv_row_tables()
         for spec in specs[1:]:
             rec = store.get(spec)
-            if rec is not None and rec.status == "done" and rec.code == code:
+            if rec is not None and rec.status == "done" and rec.code == code and spec["kind"] == "dv_tropical":
+                computed.setdefault("table4", {})[spec["model"]] = {
+                    k: v for k, v in rec.result.items()
+                    if k not in ("rays", "lineality_space", "maximal_cones", "cone_multiplicities")}
+            elif rec is not None and rec.status == "done" and rec.code == code and spec["kind"] == "dv_tropical_degree":
+                computed.setdefault("tropical_degrees", {})[spec["descriptor"]] = rec.result["deg_Xu_tropical"]
+            elif rec is not None and rec.status == "done" and rec.code == code and spec["kind"] == "dv_theorem44":
+                computed["theorem44"] = rec.result["examples"]
+            elif rec is not None and rec.status == "done" and rec.code == code:
                 row = computed.setdefault(where[spec["descriptor"]], {}).setdefault(spec["descriptor"], {})
                 row.setdefault("deg_Xu_sections", {})[str(spec["seed"])] = rec.result["deg_Xu_section"]
         return computed, list(specs[0]["seeds"])
@@ -285,6 +307,9 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
     if paper == "dv":
         by_place.update({f"{prefix}/{s['descriptor']}/deg_Xu_sections/{s['seed']}": s for s in specs
                          if s["kind"] == "dv_section" for prefix in [dv_row_tables()[s["descriptor"]]]})
+        by_place.update({f"table4/{s['model']}/{col}": s for s in specs if s["kind"] == "dv_tropical"
+                         for col in ("dim", "lineality", "f_vector", "multiplicities")})
+        by_place.update({f"tropical_degrees/{s['descriptor']}": s for s in specs if s["kind"] == "dv_tropical_degree"})
         return lambda where: (f"python3 -m driver job '{canonical(by_place[where])}'" if where in by_place else None)
     return command_for if paper == "rm" else None
 
@@ -296,7 +321,7 @@ def run(paper: str, profile_name: str, *, store_path: Path = DEFAULT_STORE, sche
     specs = paper_jobs(paper, profile_name)
     if paper != "fel":
         m2_executable()  # a missing M2 is a clear error before any job starts
-    if any(s.get("options", {}).get("remark5_ugb") for s in specs):
+    if any(s.get("options", {}).get("remark5_ugb") or s["kind"] == "dv_tropical" for s in specs):
         gfan_executable()  # likewise gfan, which Remark 5's jobs run
     name = sweep_name(paper, profile_name)
     with Store(store_path) as store, make_executor(scheduler, workers) as ex:

@@ -89,14 +89,12 @@ def test_status_lists_failed_jobs_with_a_recompute_command(tmp_path):
     assert "python3 -m driver job '{\"field\":32003,\"kind\":\"rm\",\"n\":2,\"seed\":5}'" in out.stdout
 
 
-def test_missing_gfan_says_make_deps(monkeypatch, capsys, tmp_path):
-    """With M2 on PATH but not gfan, the RM reproduction (Remark 5 runs gfan) stops before any
-    job with a message naming gfan and `make deps`; and the package itself says the same."""
+def _prefix_without_gfan(tmp_path: Path) -> Path:
+    """A copy of M2's prefix without gfan: M2 finds its files, and its programs, relative to the
+    directory it was started from (bin/../share/Macaulay2, ...), and gfan sits next to M2.
+    Returns its bin directory."""
     import shutil
-    import subprocess
     m2 = Path(shutil.which("M2")).resolve()
-    # a copy of M2's prefix without gfan: M2 finds its files, and its programs, relative to the
-    # directory it was started from (bin/../share/Macaulay2, ...), and gfan sits next to M2
     prefix = tmp_path / "prefix"
     bindir = prefix / "bin"
     bindir.mkdir(parents=True)
@@ -106,15 +104,42 @@ def test_missing_gfan_says_make_deps(monkeypatch, capsys, tmp_path):
     for f in m2.parent.iterdir():   # everything M2's start-up script needs (dirname, ...), but no gfan
         if f.name != "gfan":
             (bindir / f.name).symlink_to(f)
+    return bindir
+
+
+def _m2_in(bindir: Path, tmp_path: Path, code: str):
+    import subprocess
+    script = tmp_path / "gfancheck.m2"
+    script.write_text(code + "\n")
+    # M2 started through the link (M2 also looks for programs next to its own binary)
+    return subprocess.run([str(bindir / "M2"), "--script", str(script)], capture_output=True, text=True,
+                          env={"PATH": str(bindir), "HOME": str(tmp_path)}, timeout=300)
+
+
+TROPICAL_CALL = ('needsPackage("DistortionVarieties", FileName => "' + str(REPO / "DistortionVarieties.m2") + '"); '
+                 'R = QQ[a,b,c]; tropicalFan ideal(a + b + c)')
+
+
+def test_missing_or_old_gfan_tropical(tmp_path):
+    """tropicalFan without gfan says how to install it; with a gfan older than 0.6 it says so."""
+    bindir = _prefix_without_gfan(tmp_path)
+    out = _m2_in(bindir, tmp_path, TROPICAL_CALL)
+    assert out.returncode != 0 and "gfan not found on the PATH; install it with `make deps`" in out.stderr, out.stderr
+    fake = bindir / "gfan"
+    fake.write_text("#!/bin/sh\necho 'Gfan version:'\necho 'gfan0.5'\n")
+    fake.chmod(0o755)
+    out = _m2_in(bindir, tmp_path, TROPICAL_CALL)
+    assert out.returncode != 0 and "gfan is too old (0.5); version 0.6 or newer" in out.stderr, out.stderr
+
+
+def test_missing_gfan_says_make_deps(monkeypatch, capsys, tmp_path):
+    """With M2 on PATH but not gfan, the RM reproduction (Remark 5 runs gfan) stops before any
+    job with a message naming gfan and `make deps`; and the package itself says the same."""
+    bindir = _prefix_without_gfan(tmp_path)
     monkeypatch.setenv("PATH", str(bindir))
     rc = main(["reproduce", "--paper", "rm", "--out", str(tmp_path / "out"), "--store", str(tmp_path / "s.sqlite")])
     err = capsys.readouterr().err
     assert rc != 0 and "gfan" in err and "make deps" in err
-    code = ('needsPackage("RigidMultiview", FileName => "' + str(REPO / "RigidMultiview.m2") + '"); '
-            'R = ZZ/101[a,b]; groebnerFanDegrees ideal(a*b)')
-    script = tmp_path / "nogfan.m2"
-    script.write_text(code + "\n")
-    # M2 started through the link (M2 also looks for programs next to its own binary)
-    out = subprocess.run([str(bindir / "M2"), "--script", str(script)], capture_output=True, text=True,
-                         env={"PATH": str(bindir), "HOME": str(tmp_path)}, timeout=300)
+    out = _m2_in(bindir, tmp_path, 'needsPackage("RigidMultiview", FileName => "' + str(REPO / "RigidMultiview.m2")
+                 + '"); R = ZZ/101[a,b]; groebnerFanDegrees ideal(a*b)')
     assert out.returncode != 0 and "gfan not found; install it with `make deps`" in out.stderr, out.stderr

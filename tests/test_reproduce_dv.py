@@ -49,3 +49,50 @@ def test_sections_are_assembled_and_a_deviating_seed_is_listed(tmp_path):
     lines = deviating_runs(list(verdicts.values()), recompute_command("dv", specs))
     assert len(lines) == 1 and "table1/F+lambda/deg_Xu_sections/2" in lines[0]
     assert '"descriptor":"F+lambda"' in lines[0] and '"seed":2' in lines[0]
+
+
+def test_tropical_jobs_per_profile():
+    from driver.reproduce import DV_TROPICAL_DEGREES, DV_TROPICAL_MODELS
+    quick, full = dv_jobs("quick"), dv_jobs("full")
+    for jobs, prof in ((quick, "quick"), (full, "full")):
+        assert [s["model"] for s in jobs if s["kind"] == "dv_tropical"] == DV_TROPICAL_MODELS == ["F", "E", "G", "G'"]
+        assert [s["descriptor"] for s in jobs if s["kind"] == "dv_tropical_degree"] == DV_TROPICAL_DEGREES[prof]
+        assert len([s for s in jobs if s["kind"] == "dv_theorem44"]) == 1
+    assert "lambda1mu1+F+lambda2mu2" in DV_TROPICAL_DEGREES["full"]
+    assert "lambda1mu1+F+lambda2mu2" not in DV_TROPICAL_DEGREES["quick"]
+
+
+def test_tropical_jobs_run_and_land_in_table4(tmp_path):
+    """Table 4's row F and the tropical degree of F+lambda computed by the jobs; a Table 4 row
+    assembled from a stored result is compared cell by cell; a bad model is a clear failure."""
+    specs = [{"kind": "dv", "seeds": [1], "eliminate": True, "tables": ["table4"]},
+             {"kind": "dv_tropical", "model": "F", "symmetry": True, "seed": 0},
+             {"kind": "dv_tropical_degree", "descriptor": "F+lambda", "seed": 0}]
+    done = run_batch([specs[1]])[0]
+    assert done["status"] == "done", done
+    r = done["result"]
+    assert (r["dim"], r["lineality"], r["f_vector"], r["multiplicities"]) == (7, 4, [9, 18, 15], {"1": 15})
+    assert len(r["maximal_cones"]) == 15 and r["symmetries"] == 72 and r["gfan_version"].startswith("gfan")
+    deg = run_batch([specs[2]])[0]
+    assert deg["status"] == "done" and deg["result"]["deg_Xu_tropical"] == 8, deg
+    bad = run_batch([{"kind": "dv_tropical", "model": "H", "symmetry": True, "seed": 0}])[0]
+    assert bad["status"] == "failed" and "unknown model H" in bad["error"]
+    code = code_version()
+    with Store(tmp_path / "s.sqlite") as store:
+        store.record("dv-quick", specs[0], "done", result={}, code=code)
+        store.record("dv-quick", specs[1], "done", result=r, code=code)
+        # a G' row as the paper prints it for G (the exchange of finding DV-T4-swap)
+        gp = {"kind": "dv_tropical", "model": "G'", "symmetry": True, "seed": 0}
+        store.record("dv-quick", gp, "done", code=code, result={
+            "dim": 6, "lineality": 1, "f_vector": [32, 213, 603, 780, 390], "multiplicities": {"1": 336, "2": 54}})
+        store.record("dv-quick", specs[2], "done", result=deg["result"], code=code)
+        computed, _ = assemble("dv", specs + [gp], store)
+    assert "maximal_cones" not in computed["table4"]["F"] and computed["tropical_degrees"] == {"F+lambda": 8}
+    table = load_table(PAPER_DIR / "dv-table4.json", "table4")
+    verdicts = {v.cell.ident: v for v in compare(table, computed, load_notes("dv"))}
+    for col in ("dim", "lineality", "f_vector", "multiplicities"):
+        assert verdicts[f"Table 4/F/{col}"].status == OK
+    assert verdicts["Table 4/G'/dim"].status == OK
+    assert verdicts["Table 4/G'/f_vector"].status == BAD and verdicts["Table 4/G'/f_vector"].note == "DV-T4-swap"
+    assert recompute_command("dv", specs + [gp])("table4/G'/f_vector") == \
+        "python3 -m driver job '{\"kind\":\"dv_tropical\",\"model\":\"G'\",\"seed\":0,\"symmetry\":true}'"
