@@ -78,8 +78,8 @@ def deviating_runs(verdicts: list[Verdict], command_for=None) -> list[str]:
 def _fmt(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
-    if isinstance(v, list):
-        return json.dumps(v).replace(" ", "")
+    if isinstance(v, (list, dict)):
+        return json.dumps(v, sort_keys=True).replace(" ", "")
     return str(v)
 
 
