@@ -1,25 +1,27 @@
 -- tropical.m2: tropical varieties through gfan (Section 4.2: Table 4, Theorem 4.4, degrees).
 --
--- The fan is traversed by gfan (gfanInterface's gfanTropicalTraverse, with coordinate
--- symmetries when given) from a starting cone.  gfan's own starting-cone search
--- (_tropicalstartingcone) can be very slow (more than 18 minutes for E), so when a
--- parametrization of X is known the starting cone is built from a point of X over Puiseux
--- series instead: the parameters p_j = c_j t^(w_j) with random integers c_j, w_j give a point
--- whose coordinates have valuations val_k = the lowest exponent of t in phi_k(c t^w).  Then
--- omega = -val (gfan's max convention) lies in trop(X); the reduced Groebner basis G of I for
--- the weight order refining omega and the initial forms in_omega(g) are the marked pair gfan's
--- traversal starts from.  omega lies in the relative interior of a maximal cone exactly when
--- the homogeneity space of in_omega(I) (read off the exponent differences within each
--- in_omega(g), a Groebner basis of in_omega(I)) has dimension dim I; otherwise (the point
--- landed in a lower-dimensional cone) new random weights are drawn, up to Tries times.
+-- The fan is traversed by gfan (_tropicaltraverse, with --symmetry when coordinate symmetries
+-- are given) from a starting cone.  gfan's own starting-cone search (_tropicalstartingcone) can
+-- be very slow (more than 18 minutes for E), so when a parametrization of X is known the
+-- starting cone is built from a point of X over Puiseux series instead: the parameters
+-- p_j = c_j t^(w_j) with random integers c_j, w_j give a point whose coordinates have
+-- valuations val_k = the lowest exponent of t in phi_k(c t^w).  Then omega = -val (gfan's max
+-- convention) lies in trop(X).  omega lies in the relative interior of a maximal cone exactly
+-- when the homogeneity space of in_omega(I) (read off the exponent differences within the
+-- initial forms of the reduced Groebner basis for the weight order refining omega, a Groebner
+-- basis of in_omega(I)) has dimension dim I; otherwise (the point landed in a
+-- lower-dimensional cone) new random weights are drawn, up to Tries times.  The marked pair
+-- (in_omega(I), reduced Groebner basis) that the traversal starts from is then made by gfan
+-- itself (_initialforms --ideal --pair): a pair built in M2 from the same omega made
+-- _tropicaltraverse abort or run for minutes on E.
 --
--- Conventions: gfan and the cycle returned use the max convention (in_omega takes the terms of
+-- Conventions: gfan and the fans returned use the max convention (in_omega takes the terms of
 -- largest omega-weight); dimensions and f-vectors in Table 4 are in R^n / R1, so the summary
 -- subtracts the all-ones lineality from gfan's numbers.
 
 gfanChecked = new MutableHashTable
 
--- gfan present and at least 0.6 (gfanInterface needs 0.6); clear errors otherwise
+-- gfan present and at least 0.6 (as gfanInterface requires); clear errors otherwise
 checkGfan = fn -> (
     if gfanChecked#?"ok" then return;
     versionCmd := "gfan _version | head -2 | tail -1 | sed 's/gfan//'";
