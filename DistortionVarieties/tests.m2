@@ -329,6 +329,7 @@ S = ZZ/101[x,y,z];
 assert(try (tropicalFan ideal(x - y); false) else true);                          -- not over QQ
 assert(try (coordinateSymmetries(ideal(a - b), Candidates => (2, 2)); false) else true);
 assert(try (tropicalDegree(tropicalFan ideal(a - b), {1, 2}); false) else true); -- wrong number of u_i
+assert(try (tropicalDistortionCheck(tropicalFan ideal(a - b), tropicalFan ideal(a - b), {1, 2, 3}); false) else true); -- second fan not in R^(N+1)
 -- gfan's failures become errors naming the program
 debug DistortionVarieties
 assert(try (runGfan("test", "_nosuchprogram", ""); false) else true);

@@ -250,8 +250,9 @@ sumCones = (T, sys) -> (
     rs := distortionRowspace sys;
     rays := apply(T#"rays", v -> reembed(v, sizes));
     lin := apply(T#"lineality", v -> reembed(v, sizes)) | rs;
-    linRank := rank matrix lin;
-    target := #(first T#"maximalCones") + linRank;
+    -- full dimension: each ray of sigma (modulo the lineality of trop(X)) adds one dimension
+    -- to the lineality span of the sum (non-simplicial cones have more rays than that)
+    target := T#"dim" - T#"linealityDim" + rank matrix lin;
     select(apply(#T#"maximalCones", j -> (
         C := T#"maximalCones"#j;
         (apply(C, i -> rays#i), lin, T#"multiplicities"#j, j))),
@@ -301,11 +302,11 @@ tropicalDistortionCheck(TropicalFan, TropicalFan, List) := HashTable => (T, Tu, 
 -- fans are in the max convention, so the cones are negated.  For each full-dimensional cone
 -- K = sigma + rowspace, the points s of span K with s - xi in L are the vertices of a
 -- polyhedron (below, Polyhedra); such a point with tie set rho counts when s lies in K, with
--- multiplicity
--- m_sigma [Z^(N+1) : L_K + Z e_(not rho) + Z 1] (L_K the lattice of span K; the index is that
--- of the lattice of the intersecting cones, the product of the cone's and the intersection's
--- multiplicities when the multiplication map X x 1_[u] -> X_[u] is birational, which holds for
--- the configurations of the paper: each parameter has an exponent difference 1 in some u_i).
+-- multiplicity m_sigma [Z^(N+1) : L_sigma + L_u + Z e_j (j not in rho) + Z 1], L_sigma the
+-- (re-embedded) lattice of span sigma and L_u that of the row space.  This index is the
+-- product of the multiplicity of K in trop(X_[u]) and of the intersection multiplicity when the
+-- multiplication map X x 1_[u] -> X_[u] is birational, which holds for the configurations of
+-- the paper (each parameter has an exponent difference 1 in some u_i).
 -- Written here because no M2 package intersects tropical cycles with a translated linear space.
 
 saturatedBasis = V -> (

@@ -45,8 +45,7 @@ else if kind == "dv_tropical_degree" then (
     if not (instance(desc, String) and member(desc, twoViewDescriptors)) then
         error("dv_tropical: unknown descriptor " | toString desc | "; expected one of " | demark(", ", twoViewDescriptors));
     X := twoViewModel desc;
-    base := (select({"F", "E", "G", "G'", "G''"}, m -> X === twoViewModel m))#0;
-    TX := tropicalFan(X, Parametrization => twoViewParametrization base, Symmetries => coordinateSymmetries X);
+    TX := tropicalFan(X, Parametrization => twoViewParametrization desc, Symmetries => coordinateSymmetries X);
     new HashTable from {"descriptor" => desc, "deg_Xu_tropical" => tropicalDegree(TX, distortionConfiguration desc, RandomSeed => sd)})
 else if kind == "dv_theorem44" then (
     R := QQ[a, b, c];
