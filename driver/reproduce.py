@@ -191,10 +191,13 @@ def dv_row_tables() -> dict[str, str]:
 #: traversed with the model's coordinate symmetries from a starting cone of its parametrization
 DV_TROPICAL_MODELS = ["F", "E", "G", "G'"]
 #: deg X_[u] by the method after Theorem 4.4 (kind dv_tropical_degree): the rows of F per profile
-#: (Table 3's takes about 8 minutes of vertex enumeration, so only the full profile has it)
+#: (Table 3's takes about 8 minutes of vertex enumeration, so only the full profile has it), and
+#: rows of G' (our G', the paper's G of Table 4): E+flambda (4 minutes) in both profiles, the
+#: other two (13 and 16 minutes) in the full profile
 DV_TROPICAL_DEGREES: dict[str, list[str]] = {
-    "quick": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2"],
-    "full": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "lambda1mu1+F+lambda2mu2"],
+    "quick": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+flambda"],
+    "full": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "lambda1mu1+F+lambda2mu2",
+             "E+flambda", "lambda+E+flambda", "lambda1+E+flambda2"],
 }
 
 
@@ -211,6 +214,35 @@ def dv_jobs(profile: str) -> list[dict[str, Any]]:
             + [{"kind": "dv_tropical", "model": m, "symmetry": True, "seed": 0} for m in DV_TROPICAL_MODELS]
             + [{"kind": "dv_tropical_degree", "descriptor": d, "seed": 0} for d in DV_TROPICAL_DEGREES[prof.name]]
             + [{"kind": "dv_theorem44", "seed": 0}])
+
+
+#: the fans of Table 4 (rays, lineality space, maximal cones, multiplicities) as computed by the
+#: dv_tropical jobs, kept in tables/reproduced/ so that `make test` checks them without gfan's
+#: traversal (tests/test_tropical_cache.py); `make reproduce-tables` rewrites the file
+TROPICAL_FANS = "dv-tropical-fans.json"
+FAN_KEYS = ("dim", "lineality", "f_vector", "multiplicities", "symmetries", "rays", "lineality_space",
+            "maximal_cones", "cone_multiplicities", "m2_version", "gfan_version", "seconds")
+
+
+def write_tropical_fans(path: Path, specs: list[dict[str, Any]], store: Store, prov: dict[str, Any]) -> None:
+    """The fans of the dv_tropical jobs with a result of the current code, each with the job that
+    recomputes it; models without one keep their earlier entry only if the file has it (it is
+    never dropped silently: the entry says which code computed it)."""
+    code = code_version()
+    old = json.loads(path.read_text())["fans"] if path.exists() else {}
+    fans: dict[str, Any] = {}
+    for spec in specs:
+        if spec["kind"] != "dv_tropical":
+            continue
+        rec = store.get(spec)
+        if rec is not None and rec.status == "done" and rec.code == code:
+            fans[spec["model"]] = {**{k: rec.result[k] for k in FAN_KEYS if k in rec.result},
+                                   "code_version": code, "seed": spec["seed"],
+                                   "recompute": f"python3 -m driver job '{canonical(spec)}'"}
+        elif spec["model"] in old:
+            fans[spec["model"]] = old[spec["model"]]
+    if fans:
+        path.write_text(json.dumps({"provenance": prov, "fans": fans}, sort_keys=True, separators=(",", ":")))
 
 
 def fel_jobs(profile: str) -> list[dict[str, Any]]:
@@ -365,6 +397,9 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
         log(f"[{paper}] {stem}: {c[OK]} {OK}  {c[BAD]} {BAD}  {c[MISSING]} not computed")
     if "table3_printed_u33" in computed:
         append_printed_u33(out_dir / "dv-table3.md", computed)
+    if paper == "dv":
+        with Store(store_path) as store:
+            write_tropical_fans(out_dir / TROPICAL_FANS, specs, store, prov)
     if paper == "rm":
         append_betti_tables(out_dir / "rm-results.md", computed)
         append_conjecture6(out_dir / "rm-table2.md", computed)

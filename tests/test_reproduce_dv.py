@@ -4,11 +4,14 @@ disagrees is listed with the command that recomputes it."""
 
 from __future__ import annotations
 
+import json
+
 from driver.jobs import run_batch
 from driver.paperdata import PAPER_DIR, load_notes, load_table
 from driver.provenance import code_version
 from driver.report import BAD, OK, compare, deviating_runs
-from driver.reproduce import DV_SECTIONS, assemble, dv_jobs, dv_row_tables, recompute_command
+from driver.reproduce import (DV_SECTIONS, TROPICAL_FANS, assemble, dv_jobs, dv_row_tables, recompute_command,
+                              write_tropical_fans)
 from driver.store import Store
 
 
@@ -60,6 +63,27 @@ def test_tropical_jobs_per_profile():
         assert len([s for s in jobs if s["kind"] == "dv_theorem44"]) == 1
     assert "lambda1mu1+F+lambda2mu2" in DV_TROPICAL_DEGREES["full"]
     assert "lambda1mu1+F+lambda2mu2" not in DV_TROPICAL_DEGREES["quick"]
+    assert "E+flambda" in DV_TROPICAL_DEGREES["quick"]
+    assert {"lambda+E+flambda", "lambda1+E+flambda2"} <= set(DV_TROPICAL_DEGREES["full"])
+
+
+def test_tropical_fans_file(tmp_path):
+    """The fans of the current code are written with the job that recomputes each; a model
+    without a current result keeps its earlier entry (never dropped silently)."""
+    specs = [{"kind": "dv_tropical", "model": m, "symmetry": True, "seed": 0} for m in ("F", "E")]
+    fan = {"dim": 7, "lineality": 4, "f_vector": [1], "multiplicities": {"1": 1}, "rays": [[1]],
+           "lineality_space": [], "maximal_cones": [[0]], "cone_multiplicities": [1], "symmetries": 72,
+           "m2_version": "1.21", "gfan_version": "gfan0.6.2", "seconds": 1}
+    path = tmp_path / TROPICAL_FANS
+    path.write_text(json.dumps({"provenance": {}, "fans": {"E": {"old": True}}}))
+    with Store(tmp_path / "s.sqlite") as store:
+        store.record("dv-quick", specs[0], "done", result=fan, code=code_version())
+        write_tropical_fans(path, specs, store, {"command": "make reproduce-tables"})
+    out = json.loads(path.read_text())
+    assert out["provenance"] == {"command": "make reproduce-tables"} and out["fans"]["E"] == {"old": True}
+    assert out["fans"]["F"]["maximal_cones"] == [[0]] and out["fans"]["F"]["code_version"] == code_version()
+    assert out["fans"]["F"]["recompute"] == \
+        "python3 -m driver job '{\"kind\":\"dv_tropical\",\"model\":\"F\",\"seed\":0,\"symmetry\":true}'"
 
 
 def test_tropical_jobs_run_and_land_in_table4(tmp_path):
