@@ -193,11 +193,11 @@ DV_TROPICAL_MODELS = ["F", "E", "G", "G'"]
 #: deg X_[u] by the method after Theorem 4.4 (kind dv_tropical_degree): the rows of F per profile
 #: (Table 3's takes about 8 minutes of vertex enumeration, so only the full profile has it), and
 #: rows of G' (our G', the paper's G of Table 4): E+flambda (4 minutes) in both profiles, the
-#: other two (13 and 16 minutes) in the full profile
+#: other two (13 and 16 minutes) in the full profile; and G's f+E+flambda (1380 cones, 13 minutes)
 DV_TROPICAL_DEGREES: dict[str, list[str]] = {
     "quick": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+flambda"],
     "full": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "lambda1mu1+F+lambda2mu2",
-             "E+flambda", "lambda+E+flambda", "lambda1+E+flambda2"],
+             "E+flambda", "lambda+E+flambda", "lambda1+E+flambda2", "f+E+flambda"],
 }
 
 
@@ -405,6 +405,7 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
         append_conjecture6(out_dir / "rm-table2.md", computed)
     if paper == "fel":
         from .figures import append_figures, write_figures
+        append_stability(out_dir / "dv-solver.md", computed)
         append_figures(out_dir / "dv-solver.md", write_figures(computed, out_dir))
     write_summary(out_dir, paper, summary, prov, failed)
     return summary
@@ -420,6 +421,36 @@ def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, comm
     run(paper, profile_name, store_path=store_path, scheduler=scheduler, workers=workers,
         batch_size=batch_size, timeout=timeout, memory_mb=memory_mb, progress=progress, log=log)
     return report(paper, profile_name, out_dir, command, store_path=store_path, log=log)
+
+
+def median_bin(hist: dict[str, int]) -> str:
+    """The bin (log10 relative error, bins of 0.5; "99" = no root) holding the median."""
+    items = sorted((float(k), c) for k, c in hist.items())
+    half, run = sum(c for _, c in items) / 2, 0
+    for k, c in items:
+        run += c
+        if run >= half:
+            return "no root" if k == 99 else f"[{k:g}, {k + 0.5:g})"
+    return "-"
+
+
+def append_stability(page: Path, computed: dict[str, Any]) -> None:
+    """Per scenario: instances flagged (degenerate data, singular template), left unstable after
+    every chart, without a real root within 1e-6 of the true λ, and the median errors."""
+    lines = ["", "## Stability of the solver", "",
+             "| scenario | scenes | flagged | unstable | no root within 1e-6 of λ | median log10 error of λ | of f |",
+             "|---|---|---|---|---|---|---|"]
+    for key, agg in sorted(computed.items()):
+        if not isinstance(agg, dict) or "n" not in agg:
+            continue
+        n = agg["n"]
+        lines.append(f"| {key.replace('_', '-')} | {n} | {agg['failed']} | {agg.get('unstable', 0)} | "
+                     f"{agg['no_close_root']} ({100 * agg['no_close_root'] / n:.3f}%) | "
+                     f"{median_bin(agg['log10_err_lam_counts'])} | {median_bin(agg['log10_err_f_counts'])} |")
+    lines += ["", "With noise the true λ is not a root, so the last three columns measure the noise there.", ""]
+    text = page.read_text()
+    page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n\n## Provenance", 1)
+                    if "## Provenance" in text else text + "\n".join(lines))
 
 
 def betti_table_text(betti: dict[str, Any]) -> str:
