@@ -153,45 +153,72 @@ def bench_driver(log=print, seeds: int = 4) -> dict:
     return out
 
 
-def bench_solver(log=print, batch: int = 2000, seed: int = 1) -> dict:
-    """The f+E+λ solver: µs per instance (batched) against numpy's batched solve of a 103x103
-    system with 23 right-hand sides plus eig of a 23x23 matrix, measured in the same run, and the
-    accuracy on Section 5.2's noise-free scenes (median log10 relative error of λ, best real root).
-    Run with one BLAS thread (OPENBLAS_NUM_THREADS=1) for per-core figures."""
+def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int = 20000) -> dict:
+    """The f+E+λ solver: µs per instance (batched, in the solver's chunks) in one chart and with
+    the retries in further charts, against numpy's batched solve of a 103x103 system with 23
+    right-hand sides plus eig of a 23x23 matrix measured in the same run (the faster of one
+    batch and chunks of the solver's size); the accuracy on Section 5.2's noise-free scenes
+    (median log10 relative error of λ and f, best real root; instances without a root within
+    1e-6; instances left unstable); and the scenes per second of a fel sweep on 2 cores (local
+    pool), with the time that makes for a 500,000-scene scenario.  Run with one BLAS thread
+    (OPENBLAS_NUM_THREADS=1) for per-core figures."""
+    import tempfile
     import time
+    from pathlib import Path
 
     import numpy as np
 
-    from .minimal import solve_batch, solve_complex
+    from .executors import make_executor
+    from .minimal import CHUNK, _solve_some, solve_batch
     from .scenes import paper_scenes
+    from .store import Store
+    from .sweep import run_sweep
 
     xf, xd, truth = paper_scenes(batch, seed)
-    solve_complex(xf[:4], xd[:4])
+    _solve_some(xf[:4], xd[:4], None, None)
     t0 = time.perf_counter()
-    solve_complex(xf, xd)
+    _solve_some(xf, xd, None, None)
     t_core = (time.perf_counter() - t0) / batch
     t0 = time.perf_counter()
     full = solve_batch(xf, xd)
     t_full = (time.perf_counter() - t0) / batch
     rng = np.random.default_rng(0)
     A = rng.normal(size=(batch, 103, 103)); B = rng.normal(size=(batch, 103, 23)); M = rng.normal(size=(batch, 23, 23))
-    t0 = time.perf_counter()
-    np.linalg.solve(A, B)
-    np.linalg.eig(M)
-    t_base = (time.perf_counter() - t0) / batch
-    lam = truth["lam"]
-    errs = []
-    for sols, l in zip(full["solutions"], lam):
-        errs.append(min((abs(s["lam"] - l) / abs(l) for s in sols), default=np.inf))
-    errs = np.array(errs)
-    res = {"us_solver_core": t_core * 1e6, "us_solver_full": t_full * 1e6, "us_baseline": t_base * 1e6,
-           "median_log10_err_lam": float(np.median(np.log10(errs))), "failed": int(full["failed"].sum()),
-           "no_close_root": float(np.mean(errs > 1e-6))}
-    log(f"[solver] {batch} instances: {res['us_solver_core']:.0f} µs per instance (complex solutions), "
-        f"{res['us_solver_full']:.0f} µs with real-root extraction; baseline solve 103x103 + eig 23x23 "
-        f"{res['us_baseline']:.0f} µs; ratio {res['us_solver_core'] / res['us_baseline']:.2f}")
-    log(f"[solver] median log10 relative error of λ {res['median_log10_err_lam']:.2f}; "
-        f"instances without a root within 1e-6: {100 * res['no_close_root']:.2f}%; flagged {res['failed']}")
+    bases = []
+    for step in (batch, CHUNK):
+        t0 = time.perf_counter()
+        for i in range(0, batch, step):
+            np.linalg.solve(A[i:i + step], B[i:i + step])
+            np.linalg.eig(M[i:i + step])
+        bases.append((time.perf_counter() - t0) / batch)
+    t_base = min(bases)
+    lam_err = np.array([min((abs(q["lam"] - l) / abs(l) for q in sols), default=np.inf)
+                        for sols, l in zip(full["solutions"], truth["lam"])])
+    f_err = np.array([min((abs(q["f"] - f) / f for q in sols if np.isfinite(q["f"])), default=np.inf)
+                      for sols, f in zip(full["solutions"], truth["f"])])
+    with np.errstate(divide="ignore"):
+        med_lam, med_f = float(np.median(np.log10(lam_err))), float(np.median(np.log10(f_err)))
+    res = {"us_solver_one_chart": t_core * 1e6, "us_solver_full": t_full * 1e6, "us_baseline": t_base * 1e6,
+           "ratio": t_core / t_base, "median_log10_err_lam": med_lam, "median_log10_err_f": med_f,
+           "failed": int(full["failed"].sum()), "unstable": float(np.mean(full["unstable"])),
+           "no_close_root": float(np.mean(lam_err > 1e-6))}
+    log(f"[solver] {batch} instances: {res['us_solver_one_chart']:.0f} µs per instance in one chart, "
+        f"{res['us_solver_full']:.0f} µs with the retries in other charts and real-root extraction; "
+        f"baseline solve 103x103 + eig 23x23 {res['us_baseline']:.0f} µs; ratio {res['ratio']:.2f}")
+    log(f"[solver] median log10 relative error of λ {med_lam:.2f}, of f {med_f:.2f}; instances without a "
+        f"root within 1e-6: {100 * res['no_close_root']:.2f}%; unstable after all charts "
+        f"{100 * res['unstable']:.2f}%; flagged {res['failed']}")
+    jobs = 4
+    specs = [{"kind": "fel", "scenario": "noise-free", "seed": 1000 + j, "count": sweep_scenes // jobs}
+             for j in range(jobs)]
+    with tempfile.TemporaryDirectory() as tmp, Store(Path(tmp) / "b.sqlite") as st, make_executor(None, 2) as ex:
+        t0 = time.monotonic()
+        stats = run_sweep(st, "bench", specs, ex, batch_size=1, progress=False)
+        wall = time.monotonic() - t0
+    res["scenes_per_second_2_cores"] = sweep_scenes / wall
+    log(f"[solver] fel sweep, {sweep_scenes} noise-free scenes in {jobs} jobs on 2 cores: {wall:.1f} s, "
+        f"{res['scenes_per_second_2_cores']:.0f} scenes/s, so 500,000 scenes take "
+        f"{500000 / res['scenes_per_second_2_cores'] / 60:.1f} min ({stats.failed} failed)")
     return res
 
 

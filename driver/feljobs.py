@@ -49,7 +49,7 @@ def run_fel_job(spec: dict[str, Any]) -> dict[str, Any]:
 
     return {"scenario": scenario, "seed": seed, "count": count,
             "real_roots": hist(real), "positive_f": hist(pos),
-            "failed": int(np.sum(out["failed"])),
+            "failed": int(np.sum(out["failed"])), "unstable": int(np.sum(out["unstable"])),
             "no_close_root": int(np.sum(lam_err > 1e-6)),
             "log10_err_lam": log_hist(lam_err), "log10_err_f": log_hist(f_err)}
 
@@ -69,4 +69,5 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
         out[key + "_counts"] = total
     out["failed"] = sum(r["failed"] for r in results)
     out["no_close_root"] = sum(r["no_close_root"] for r in results)
+    out["unstable"] = sum(r.get("unstable", 0) for r in results)
     return out

@@ -18,6 +18,19 @@ The solver follows the off-line elimination template exported by the M2 package
 5. its eigenvectors are B evaluated at the 23 solutions; g1..g4 read off them and refined
    by two Gauss-Newton steps on the ten equations;
 6. m, F, λ and f (Lemma 5.1, formula (27)) for every solution.
+
+Stability: the square block of the template is badly conditioned (condition numbers around
+1e10, up to 1e18), and in about 2% of the instances the true root is lost in the chart
+gamma5 = 1 of (26).  Each such instance shows it: some of its 23 refined solutions keep a
+residual above RESIDUAL_TOL.  Those instances are solved again with the null-space basis
+rotated by fixed random orthogonal matrices (other affine charts), keeping the chart with the
+most converged solutions (:func:`solve_batch`, ``charts``); this leaves about 0.05% of the
+instances without the true root, and the rest flagged ``unstable``.
+
+Speed: instances are solved in chunks of CHUNK (the intermediate arrays stay in cache); the
+generators and the Newton step's Jacobian are evaluated by gathers over their terms and by
+matrix products on monomial vectors, so that the template's LU solve and the 23x23 eig (the
+bench's baseline) are about half of the time.
 """
 
 from __future__ import annotations
@@ -53,6 +66,14 @@ class Template:
     fill_index: np.ndarray  # (n_entries, 3): template row, template column, (generator, monomial) flat id
     action_rows: np.ndarray  # for each b in B: index into B if g_a b in B, else -1 - index in R
     gamma_index: list[int]   # positions of 1, g1..g4 in B
+    # the generators' terms, flat and ordered by generator: each term c * m_a m_b m_c m_d with
+    # the variable indices padded by 12 (the coordinate m_12 = 1 appended to m)
+    term_factors: np.ndarray     # (terms, 4) indices into (m, 1)
+    term_coef: np.ndarray        # (terms,)
+    term_start: np.ndarray       # (10,) first term of each generator (for np.add.reduceat)
+    flat_fill: np.ndarray        # template row * columns + column, per entry of fill_index
+    # the same term tables for the generators of each degree alone: degree => (factors, coef, starts)
+    terms_by_degree: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
 def _monomials(nvars: int, degree: int) -> list[tuple[int, ...]]:
@@ -87,9 +108,24 @@ def load_template(path: str | None = None) -> Template:
     pairs = {(r, c) for r, c, _ in entries}
     if len(pairs) != len(entries):  # dehomogenizing a homogeneous degree-d monomial is injective
         raise ValueError(f"{path or TEMPLATE}: the template fills a matrix entry twice")
+    width = max(degrees)
+
+    def term_table(gs: list[list[tuple[float, tuple[int, ...]]]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        factors, coefs, starts = [], [], []
+        for g in gs:
+            starts.append(len(coefs))
+            for c, e in g:
+                f = [j for j, k in enumerate(e) for _ in range(k)]
+                factors.append(f + [12] * (width - len(f)))
+                coefs.append(c)
+        return np.array(factors, dtype=np.int64), np.array(coefs), np.array(starts, dtype=np.int64)
+    factors, coefs, starts = term_table(gens)
+    by_degree = {d: term_table([g for g, dg in zip(gens, degrees) if dg == d]) for d in sorted(set(degrees))}
+    fill = np.array(entries, dtype=np.int64)
     return Template(gens, degrees, basis, data["action"], columns, len(E), len(R),
                     [(i, tuple(m)) for i, m in data["rows"]], gen_mons,
-                    np.array(entries, dtype=np.int64), np.array(action_rows), gamma_index)
+                    fill, np.array(action_rows), gamma_index, factors, coefs, starts,
+                    fill[:, 0] * len(columns) + fill[:, 1], by_degree)
 
 
 def data_matrix(xf: np.ndarray, xd: np.ndarray) -> np.ndarray:
@@ -131,11 +167,13 @@ def _generator_coefficients(tpl: Template, N: np.ndarray) -> np.ndarray:
     """Coefficients of the ten generators in (g1..g4, 1) for m = N g~, flat over all generators,
     by interpolation at fixed points (7x faster than :func:`_generator_coefficients_exact`)."""
     out = []
-    for g, d in zip(tpl.generators, tpl.degrees):
+    for d in sorted(set(tpl.degrees)):               # the generators of degree d at d's points
         P, Vinv = _interpolation(d)
-        m = np.einsum("bjk,pk->bpj", N, P)          # (B, points, 12)
-        out.append(_values(g, m) @ Vinv.T)
-    return np.concatenate(out, axis=-1)
+        vals = _generator_values(tpl, np.einsum("bjk,pk->bpj", N, P), d)        # (B, points, k)
+        out.append(np.swapaxes(vals, 1, 2) @ Vinv.T)                           # (B, k, monomials)
+    if list(tpl.degrees) != sorted(tpl.degrees):
+        raise ValueError("the template's generators must be ordered by degree")
+    return np.concatenate([o.reshape(o.shape[0], -1) for o in out], axis=-1)
 
 
 def _values(g: list[tuple[float, tuple[int, ...]]], m: np.ndarray) -> np.ndarray:
@@ -167,38 +205,75 @@ def _generator_coefficients_exact(tpl: Template, N: np.ndarray) -> np.ndarray:
     return np.concatenate(out, axis=-1)
 
 
-def _values_and_gradients(tpl: Template, m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The ten generators and their gradients in m, at points m (..., 12)."""
-    vals, grads = [], []
-    for g in tpl.generators:
-        gr = np.zeros(m.shape, dtype=m.dtype)
-        for c, e in g:
-            idx = [j for j, k in enumerate(e) if k]
-            for j in idx:  # d/dm_j of c * prod m^e
-                part = np.full(m.shape[:-1], c * e[j], dtype=m.dtype)
-                for q in idx:
-                    part = part * m[..., q] ** (e[q] - (1 if q == j else 0))
-                gr[..., j] += part
-        vals.append(_values(g, m))
-        grads.append(gr)
-    return np.stack(vals, axis=-1), np.stack(grads, axis=-2)      # (..., 10), (..., 10, 12)
+def _generator_values(tpl: Template, m: np.ndarray, degree: int | None = None) -> np.ndarray:
+    """The ten generators (or those of one degree) at points m (..., 12), all terms at once:
+    (..., 10).  (Written out because the generators are sums of a few products of coordinates:
+    one gather per factor and a segmented sum beat evaluating term by term by an order of
+    magnitude.)"""
+    f, coef, start = ((tpl.term_factors, tpl.term_coef, tpl.term_start) if degree is None
+                      else tpl.terms_by_degree[degree])
+    # coordinates first, so that each gather copies whole rows
+    ext = np.empty((13, int(np.prod(m.shape[:-1]))), dtype=m.dtype)
+    ext[:12] = m.reshape(-1, 12).T
+    ext[12] = 1
+    terms = ext[f[:, 0]] * coef[:, None]
+    for q in range(1, f.shape[1]):
+        terms *= ext[f[:, q]]
+    return np.add.reduceat(terms, start, axis=0).T.reshape(m.shape[:-1] + (len(start),))
 
 
-def _refine(tpl: Template, N: np.ndarray, gamma: np.ndarray, steps: int = 2) -> np.ndarray:
+@lru_cache(maxsize=4)
+def _jacobian_map(degrees: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """For the generators' coefficients in (g1..g4, g5 = 1) (flat, as from
+    :func:`_generator_coefficients`): the scatter (flat target in a (40, L) matrix, coefficient
+    index, factor) that gives d f_i / d g_k = sum over the L monomials of degree <= 3 in
+    (g1..g5) of D[(i, k), monomial] * monomial, and for the monomials after 1, in order, the
+    (earlier monomial, variable) whose product they are."""
+    lower = [e for d in range(max(degrees)) for e in _monomials(5, d)]
+    where = {e: j for j, e in enumerate(lower)}
+    # each monomial of degree >= 1 as (a lower monomial) * g_q: the monomials are built by
+    # multiplications (a complex power per entry costs far more)
+    build = [(where[tuple(x - (j == q) for j, x in enumerate(e))], q)
+             for e in lower[1:] for q in [next(j for j, x in enumerate(e) if x)]]
+    target, index, factor = [], [], []
+    offset = 0
+    for i, d in enumerate(degrees):
+        for t, e in enumerate(_monomials(5, d)):
+            for k in range(4):
+                if e[k]:
+                    target.append((4 * i + k) * len(lower) + where[tuple(x - (j == k) for j, x in enumerate(e))])
+                    index.append(offset + t)
+                    factor.append(e[k])
+        offset += len(_monomials(5, d))
+    return np.array(target), np.array(index), np.array(factor, dtype=float), np.array(build)
+
+
+def _refine(tpl: Template, N: np.ndarray, coef: np.ndarray, gamma: np.ndarray, steps: int = 2) -> np.ndarray:
     """Gauss-Newton steps on the ten equations in g1..g4 at every solution (batched): the
-    eigenvectors give about eight digits, each step roughly squares the error.  The Jacobian is
-    grad_m f . N[:, :4] (chain rule through m = N g~); a tiny Levenberg term keeps the 4x4
-    systems solvable at degenerate roots."""
-    Nc = N[:, None, :, :4].astype(complex)                        # (B, 1, 12, 4)
+    eigenvectors give about eight digits, each step roughly squares the error.  The equations
+    are evaluated exactly at m = N g~ (:func:`_generator_values`); their Jacobian comes from the
+    generators' coefficients in g (``coef``, interpolated, accurate to about 1e-12, which only
+    perturbs the Newton direction).  A tiny Levenberg term keeps the 4x4 systems solvable at
+    degenerate roots."""
+    target, index, factor, build = _jacobian_map(tuple(tpl.degrees))
+    nb, nl = coef.shape[0], len(build) + 1
+    D = np.zeros((nb, 40 * nl))
+    D[:, target] = coef[:, index] * factor
+    DT = np.swapaxes(D.reshape(nb, 40, nl), 1, 2).astype(complex)   # (B, L, 40)
+    Nc = N.astype(complex)
     for _ in range(steps):
         gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
-        m = np.einsum("bjk,bsk->bsj", N.astype(complex), gt)      # (B, s, 12)
-        f, gm = _values_and_gradients(tpl, m)
-        J = gm @ Nc                                               # (B, s, 10, 4)
-        JH = np.conj(np.swapaxes(J, -1, -2))
-        H = JH @ J
+        m = np.swapaxes(Nc @ np.swapaxes(gt, 1, 2), 1, 2)        # (B, s, 12)
+        f = _generator_values(tpl, m)                            # (B, s, 10)
+        mons = np.empty(gt.shape[:-1] + (nl,), dtype=complex)    # (B, s, L)
+        mons[..., 0] = 1
+        for j, (a, q) in enumerate(build, start=1):
+            mons[..., j] = mons[..., a] * gt[..., q]
+        J = (mons @ DT).reshape(f.shape + (4,))                   # (B, s, 10, 4)
+        Jc = np.conj(J)
+        H = np.einsum("bsik,bsil->bskl", Jc, J)                  # J^H J, (B, s, 4, 4)
         H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(4)
-        delta = np.linalg.solve(H, -(JH @ f[..., None]))[..., 0]
+        delta = np.linalg.solve(H, -np.einsum("bsik,bsi->bsk", Jc, f)[..., None])[..., 0]
         gamma = gamma + np.where(np.isfinite(delta), delta, 0)
     return gamma
 
@@ -233,18 +308,23 @@ def focal_from_F(F: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(f2) & (f2 > 0), np.sqrt(np.abs(f2)), np.nan)
 
 
-def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None) -> dict[str, np.ndarray]:
+def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None,
+                  chart: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """All 23 complex solutions per instance: m (B, 23, 12), gamma (B, 23, 4), and a residual
-    per solution (the largest |generator| at the normalized m).  Inputs (B, 7, 2)."""
+    per solution (the largest |generator| at the normalized m).  Inputs (B, 7, 2).  ``chart``
+    (5x5 orthogonal, optional) replaces the null-space basis n1..n5 by (n1..n5) chart, i.e. the
+    affine chart gamma5 = 1 of (26) by another one (see :func:`solve_batch`'s retries)."""
     tpl = load_template(template)
     C = data_matrix(xf, xd)                                     # (B, 7, 12)
     _, s, vt = np.linalg.svd(C)                                 # full_matrices: vt (B, 12, 12)
     N = np.swapaxes(vt[:, 7:, :], 1, 2)                         # (B, 12, 5): n1..n5
+    if chart is not None:
+        N = N @ chart
     coef = _generator_coefficients(tpl, N)                      # (B, total monomials)
     nrow, ncol = len(tpl.rows), len(tpl.columns)
-    A = np.zeros((C.shape[0], nrow, ncol))
-    r, c, k = tpl.fill_index.T
-    A[:, r, c] = coef[:, k]       # each (row, column) pair occurs once (see load_template)
+    A = np.zeros((C.shape[0], nrow * ncol))
+    A[:, tpl.flat_fill] = coef[:, tpl.fill_index[:, 2]]  # each entry occurs once (see load_template)
+    A = A.reshape(-1, nrow, ncol)
     # the block over E | R is square and invertible (the template has rank A_E = |E| and
     # n_e + |R| rows): A_ER (E, R)^T + A_B B = 0 gives the normal forms of R in B
     ne, nr = tpl.n_e, tpl.n_r
@@ -262,10 +342,13 @@ def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None) -
     V = np.swapaxes(V, 1, 2)                                    # (B, 23, 23): solutions x basis
     one = V[:, :, tpl.gamma_index[0]]
     gamma = V[:, :, tpl.gamma_index[1:]] / one[..., None]       # (B, 23, 4)
-    gamma = _refine(tpl, N, gamma)
+    gamma = _refine(tpl, N, coef, gamma)
     gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
-    m = np.einsum("bjk,bsk->bsj", N.astype(complex), gt)       # (B, 23, 12)
-    return {"m": m, "gamma": gamma, "singular_values": s}
+    m = np.swapaxes(N.astype(complex) @ np.swapaxes(gt, 1, 2), 1, 2)   # (B, 23, 12)
+    mn = m / np.linalg.norm(m, axis=-1, keepdims=True)
+    residual = np.abs(_generator_values(tpl, mn)).max(axis=-1)
+    return {"m": m, "gamma": gamma, "singular_values": s,
+            "residual": np.where(np.isfinite(residual), residual, np.inf)}
 
 
 def _split(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -294,49 +377,110 @@ def solve_f_e_lambda(xf: Any, xd: Any, return_complex: bool = False, imag_tol: f
     return res["solutions"][0] if single else res["solutions"]
 
 
+#: a solution whose largest |generator| at the normalized m exceeds this did not converge
+RESIDUAL_TOL = 1e-8
+#: charts tried in turn on instances with an unconverged solution: the identity (the chart
+#: gamma5 = 1 of (26)) and fixed random rotations of the null-space basis (part of the solver,
+#: not of the data).  An ill-conditioned template in one chart is rarely so in another: on
+#: 2000 noise-free scenes the first chart misses the true root in 1.8% of the instances, and
+#: every one of them has a solution with residual > 1e-8 (10% of all instances do).
+N_CHARTS = 4
+
+
+@lru_cache(maxsize=1)
+def _charts() -> tuple[np.ndarray | None, ...]:
+    rng = np.random.default_rng(20161)
+    return (None,) + tuple(np.linalg.qr(rng.normal(size=(5, 5)))[0] for _ in range(N_CHARTS - 1))
+
+
+#: instances solved together: the intermediate arrays of a chunk stay in the CPU caches (on
+#: this machine 64 instances per chunk are about 2.5x faster per instance than 2000)
+CHUNK = 64
+
+
+def _solve_some(xf: np.ndarray, xd: np.ndarray, template: str | None,
+                chart: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """m (k, 23, 12) and residuals (k, 23) for k instances in one chart, in chunks of CHUNK; an
+    instance whose eliminated template is singular gets NaN and infinite residuals."""
+    if xf.shape[0] > CHUNK:
+        parts = [_solve_some(xf[i:i + CHUNK], xd[i:i + CHUNK], template, chart)
+                 for i in range(0, xf.shape[0], CHUNK)]
+        return np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
+    try:
+        out = solve_complex(xf, xd, template, chart)
+        return out["m"], out["residual"]
+    except np.linalg.LinAlgError:  # a singular template in the batch: find it instance by instance
+        nb = len(load_template(template).basis)
+        m = np.full((xf.shape[0], nb, 12), np.nan, dtype=complex)
+        res = np.full((xf.shape[0], nb), np.inf)
+        for b in range(xf.shape[0]):
+            try:
+                out = solve_complex(xf[b:b + 1], xd[b:b + 1], template, chart)
+                m[b], res[b] = out["m"][0], out["residual"][0]
+            except np.linalg.LinAlgError:
+                pass
+        return m, res
+
+
 def solve_batch(xf: np.ndarray, xd: np.ndarray, return_complex: bool = False, imag_tol: float = 1e-8,
-                template: str | None = None) -> dict[str, Any]:
+                template: str | None = None, charts: int = N_CHARTS) -> dict[str, Any]:
     """Like :func:`solve_f_e_lambda` for (B, 7, 2) arrays, with per-instance flags:
-    ``failed`` (bool array) and ``reason`` (list of str or None)."""
+    ``failed`` (bool array: degenerate data or a singular template in every chart), ``reason``
+    (list of str or None), ``residual`` (the largest residual of the instance's 23 solutions)
+    and ``unstable`` (bool array: some solution still has residual > RESIDUAL_TOL after
+    ``charts`` charts).  Instances with an unconverged solution are solved again in the next
+    chart, and the chart with the most converged solutions is kept."""
     xf, xd, _ = _check_input(xf, xd)
+    if not 1 <= charts <= N_CHARTS:
+        raise SolverInputError(f"charts must be between 1 and {N_CHARTS}, got {charts}")
     nb = xf.shape[0]
     C = data_matrix(xf, xd)
     s = np.linalg.svd(C, compute_uv=False)
     degenerate = s[:, 6] <= 1e-10 * s[:, 0]
     sols: list[list[dict[str, Any]]] = [[] for _ in range(nb)]
-    failed = degenerate.copy()
     reason: list[str | None] = ["degenerate data (rank of the 7x12 matrix < 7)" if d else None for d in degenerate]
     ok = np.flatnonzero(~degenerate)
-    if ok.size:
-        try:
-            out = solve_complex(xf[ok], xd[ok], template)
-            for j, b in enumerate(ok):
-                _collect(sols, b, out, j, return_complex, imag_tol)
-        except np.linalg.LinAlgError:  # a singular template in the batch: find it instance by instance
-            for b in ok:
-                try:
-                    _collect(sols, b, solve_complex(xf[b:b + 1], xd[b:b + 1], template), 0,
-                             return_complex, imag_tol)
-                except np.linalg.LinAlgError:
-                    failed[b] = True
-                    reason[b] = "singular elimination template"
-    return {"solutions": sols, "failed": failed, "reason": reason}
+    nbasis = len(load_template(template).basis)
+    m = np.full((nb, nbasis, 12), np.nan, dtype=complex)
+    res = np.full((nb, nbasis), np.inf)
+    todo = ok
+    for chart in _charts()[:charts]:
+        if todo.size == 0:
+            break
+        m2, r2 = _solve_some(xf[todo], xd[todo], template, chart)
+        good_old = np.sum(res[todo] <= RESIDUAL_TOL, axis=1)
+        good_new = np.sum(r2 <= RESIDUAL_TOL, axis=1)
+        better = (good_new > good_old) | ((good_new == good_old) & (r2.max(axis=1) < res[todo].max(axis=1)))
+        m[todo[better]], res[todo[better]] = m2[better], r2[better]
+        todo = todo[res[todo].max(axis=1) > RESIDUAL_TOL]
+    singular = ~degenerate & ~np.any(np.isfinite(res), axis=1)
+    for b in np.flatnonzero(singular):
+        reason[b] = "singular elimination template"
+    solved = np.flatnonzero(~degenerate & ~singular)
+    _collect_all(sols, solved, m[solved], res[solved], return_complex, imag_tol)
+    worst = res.max(axis=1)
+    return {"solutions": sols, "failed": degenerate | singular, "reason": reason,
+            "residual": worst, "unstable": ~degenerate & ~singular & (worst > RESIDUAL_TOL)}
 
 
-def _collect(sols, b, out, j, return_complex, imag_tol) -> None:
-    m = out["m"][j]                       # (23, 12)
-    scale = np.linalg.norm(m, axis=-1, keepdims=True)
-    m = m / scale
-    X, lam = _split(m)
-    for k in range(m.shape[0]):
-        Xk = X[k]
-        # fix the complex phase so that a real solution is real
-        phase = Xk.flat[np.argmax(np.abs(Xk))]
-        Xk = Xk * (abs(phase) / phase)
-        real = np.max(np.abs(Xk.imag)) < imag_tol and abs(lam[k].imag) < imag_tol
-        if not (real or return_complex):
-            continue
-        F = Xk.real if real else Xk
-        F = F / np.linalg.norm(F)
-        sols[b].append({"F": F, "lam": lam[k].real if real else lam[k],
-                        "f": float(focal_from_F(F)) if real else np.nan, "real": bool(real)})
+def _collect_all(sols, idx, m, residual, return_complex, imag_tol) -> None:
+    """The solutions of the instances ``idx`` (m (k, 23, 12), residuals (k, 23)): the real ones,
+    or all; every step vectorized over the instances and their solutions."""
+    finite = np.all(np.isfinite(m), axis=-1)
+    m = np.where(finite[..., None], m, 1.0)
+    m = m / np.linalg.norm(m, axis=-1, keepdims=True)
+    X, lam = _split(m)                                            # (k, 23, 3, 3), (k, 23)
+    flat = X.reshape(X.shape[:-2] + (9,))
+    # fix the complex phase so that a real solution is real
+    phase = np.take_along_axis(flat, np.argmax(np.abs(flat), axis=-1)[..., None], axis=-1)
+    X = X * (np.abs(phase) / phase)[..., None]
+    real = finite & (np.max(np.abs(X.imag), axis=(-2, -1)) < imag_tol) & (np.abs(lam.imag) < imag_tol)
+    Freal = X.real / np.linalg.norm(X.real, axis=(-2, -1), keepdims=True)
+    f = focal_from_F(Freal)
+    Fc = X / np.linalg.norm(X, axis=(-2, -1), keepdims=True)
+    keep = finite & (real | return_complex)
+    for j, b in enumerate(idx):
+        for k in np.flatnonzero(keep[j]):
+            r = bool(real[j, k])
+            sols[b].append({"F": Freal[j, k] if r else Fc[j, k], "lam": lam[j, k].real if r else lam[j, k],
+                            "f": float(f[j, k]) if r else np.nan, "real": r, "residual": float(residual[j, k])})

@@ -22,3 +22,17 @@ def test_figures_written_and_linked(tmp_path):
 def test_no_noise_free_data_no_figures(tmp_path):
     assert write_figures({"noise": {"n": 1}}, tmp_path) == []
     assert list(tmp_path.iterdir()) == []
+
+
+def test_stability_section(tmp_path):
+    from driver.reproduce import append_stability, median_bin
+    assert median_bin({"-12": 6, "-11.5": 3, "99": 1}) == "[-12, -11.5)"
+    assert median_bin({"-12": 1, "99": 3}) == "no root"
+    md = tmp_path / "dv-solver.md"
+    md.write_text("# Tables\n\n## Provenance\n\nx\n")
+    append_stability(md, {"noise_free": {"n": 10, "failed": 1, "unstable": 2, "no_close_root": 1,
+                                         "log10_err_lam_counts": {"-12": 6, "-11.5": 3, "99": 1},
+                                         "log10_err_f_counts": {"-13": 9, "99": 1}}})
+    text = md.read_text()
+    assert "| noise-free | 10 | 1 | 2 | 1 (10.000%) | [-12, -11.5) | [-13, -12.5) |" in text
+    assert text.index("## Stability") < text.index("## Provenance")

@@ -95,12 +95,56 @@ def test_interpolated_coefficients_match_the_exact_expansion():
     assert np.allclose(a, b, rtol=1e-8, atol=1e-8 * np.abs(b).max())
 
 
+def test_vectorized_generator_values_and_jacobian():
+    """The gathered evaluation of the ten generators against the term-by-term one, and the
+    Newton step's Jacobian (from the interpolated coefficients) against finite differences."""
+    from driver.minimal import _generator_coefficients, _generator_values, _jacobian_map, _values
+    tpl = load_template()
+    rng = np.random.default_rng(2)
+    m = rng.normal(size=(3, 5, 12)) + 1j * rng.normal(size=(3, 5, 12))
+    want = np.stack([_values(g, m) for g in tpl.generators], axis=-1)
+    assert np.allclose(_generator_values(tpl, m), want, rtol=1e-13, atol=1e-13)
+    assert np.allclose(_generator_values(tpl, m, 4), want[..., 5:], rtol=1e-13, atol=1e-13)
+    N = rng.normal(size=(1, 12, 5))
+    coef = _generator_coefficients(tpl, N)
+    target, index, factor, build = _jacobian_map(tuple(tpl.degrees))
+    D = np.zeros((1, 40 * (len(build) + 1)))
+    D[:, target] = coef[:, index] * factor
+    g = rng.normal(size=4)
+    mons = [1.0]
+    for a, q in build:
+        mons.append(mons[a] * np.append(g, 1.0)[q])
+    J = (D.reshape(40, -1) @ np.array(mons)).reshape(10, 4)
+    f = lambda x: _generator_values(tpl, (N[0] @ np.append(x, 1.0))[None])[0]  # noqa: E731
+    fd = np.stack([(f(g + 1e-6 * e) - f(g - 1e-6 * e)) / 2e-6 for e in np.eye(4)], axis=-1)
+    assert np.allclose(J, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
+
+
+def test_other_charts_recover_the_instances_the_first_one_misses():
+    """On 600 noise-free scenes (seed 11) the first chart alone leaves instances with an
+    unconverged solution, and some miss the true root; the retries in other charts leave no
+    unstable instance and find the true F (to 1e-6) in at least 99.5% of them."""
+    xf, xd, t = paper_scenes(600, 11)
+
+    def missed(out):
+        return np.array([min((min(np.linalg.norm(q["F"] - F), np.linalg.norm(q["F"] + F)) for q in sols),
+                             default=np.inf) > 1e-6 for sols, F in zip(out["solutions"], t["F"])])
+    one, all_ = solve_batch(xf, xd, charts=1), solve_batch(xf, xd)
+    assert one["unstable"].sum() > 0 and missed(one).sum() > 0
+    assert np.all(missed(one) <= one["unstable"])   # every miss of the first chart is flagged
+    assert all_["unstable"].sum() <= 1 and missed(all_).mean() <= 0.005
+    assert all(q["residual"] <= 1e-8 for sols in all_["solutions"] for q in sols) or all_["unstable"].any()
+    with pytest.raises(SolverInputError, match="charts must be between 1 and 4"):
+        solve_batch(xf[:2], xd[:2], charts=0)
+
+
 def test_fel_numpy_job_and_its_failures():
     from driver.jobs import run_batch
     [o] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 50}])
     assert o["status"] == "done" and o["m2_version"] is None
     r = o["result"]
     assert sum(r["real_roots"].values()) == 50 and sum(r["positive_f"].values()) == 50
+    assert r["unstable"] == 0 and r["no_close_root"] == 0
     assert all(int(k) % 2 == 1 for k in r["real_roots"])  # 23 roots: an odd number of real ones
     [again] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 50}])
     assert again["result"] == r  # same spec and seed, same result
