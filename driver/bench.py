@@ -153,7 +153,7 @@ def bench_driver(log=print, seeds: int = 4) -> dict:
     return out
 
 
-def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int = 20000) -> dict:
+def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int = 40000) -> dict:
     """The f+E+λ solver: µs per instance (batched, in the solver's chunks) in one chart and with
     the retries in further charts, against numpy's batched solve of a 103x103 system with 23
     right-hand sides plus eig of a 23x23 matrix measured in the same run (the faster of one
@@ -208,7 +208,7 @@ def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int 
     log(f"[solver] median log10 relative error of λ {med_lam:.2f}, of f {med_f:.2f}; instances without a "
         f"root within 1e-6: {100 * res['no_close_root']:.2f}%; unstable after all charts "
         f"{100 * res['unstable']:.2f}%; flagged {res['failed']}")
-    jobs = 4
+    jobs = 8
     specs = [{"kind": "fel", "scenario": "noise-free", "seed": 1000 + j, "count": sweep_scenes // jobs}
              for j in range(jobs)]
     with tempfile.TemporaryDirectory() as tmp, Store(Path(tmp) / "b.sqlite") as st, make_executor(None, 2) as ex:

@@ -169,7 +169,7 @@ def _generator_coefficients(tpl: Template, N: np.ndarray) -> np.ndarray:
     out = []
     for d in sorted(set(tpl.degrees)):               # the generators of degree d at d's points
         P, Vinv = _interpolation(d)
-        vals = _generator_values(tpl, np.einsum("bjk,pk->bpj", N, P), d)        # (B, points, k)
+        vals = _generator_values(tpl, np.swapaxes(N @ P.T, 1, 2), d)           # (B, points, k)
         out.append(np.swapaxes(vals, 1, 2) @ Vinv.T)                           # (B, k, monomials)
     if list(tpl.degrees) != sorted(tpl.degrees):
         raise ValueError("the template's generators must be ordered by degree")
@@ -254,7 +254,8 @@ def _refine(tpl: Template, N: np.ndarray, coef: np.ndarray, gamma: np.ndarray, s
     are evaluated exactly at m = N g~ (:func:`_generator_values`); their Jacobian comes from the
     generators' coefficients in g (``coef``, interpolated, accurate to about 1e-12, which only
     perturbs the Newton direction).  A tiny Levenberg term keeps the 4x4 systems solvable at
-    degenerate roots."""
+    degenerate roots.  (A chord method, keeping the first step's Jacobian for a third step, is
+    6% faster but misses the true λ to 1e-6 in 0.165% of 20000 noise-free scenes against 0.105%.)"""
     target, index, factor, build = _jacobian_map(tuple(tpl.degrees))
     nb, nl = coef.shape[0], len(build) + 1
     D = np.zeros((nb, 40 * nl))
@@ -270,10 +271,10 @@ def _refine(tpl: Template, N: np.ndarray, coef: np.ndarray, gamma: np.ndarray, s
         for j, (a, q) in enumerate(build, start=1):
             mons[..., j] = mons[..., a] * gt[..., q]
         J = (mons @ DT).reshape(f.shape + (4,))                   # (B, s, 10, 4)
-        Jc = np.conj(J)
-        H = np.einsum("bsik,bsil->bskl", Jc, J)                  # J^H J, (B, s, 4, 4)
+        JH = np.conj(np.swapaxes(J, -1, -2))
+        H = JH @ J                                                # (B, s, 4, 4)
         H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(4)
-        delta = np.linalg.solve(H, -np.einsum("bsik,bsi->bsk", Jc, f)[..., None])[..., 0]
+        delta = np.linalg.solve(H, -(JH @ f[..., None]))[..., 0]
         gamma = gamma + np.where(np.isfinite(delta), delta, 0)
     return gamma
 
@@ -326,10 +327,15 @@ def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None,
     A[:, tpl.flat_fill] = coef[:, tpl.fill_index[:, 2]]  # each entry occurs once (see load_template)
     A = A.reshape(-1, nrow, ncol)
     # the block over E | R is square and invertible (the template has rank A_E = |E| and
-    # n_e + |R| rows): A_ER (E, R)^T + A_B B = 0 gives the normal forms of R in B
+    # n_e + |R| rows): A_ER (E, R)^T + A_B B = 0 gives the normal forms of R in B, the last |R|
+    # rows of -A_ER^-1 A_B.  Only those rows are needed, so the transposed system is solved
+    # for the |R| = 8 unit vectors instead of the 23 columns of A_B: W = A_ER^-T e_R,
+    # NF = -W^T A_B (a quarter fewer flops than the solve with 23 right-hand sides)
     ne, nr = tpl.n_e, tpl.n_r
-    Z = np.linalg.solve(A[:, :, :ne + nr], A[:, :, ne + nr:])   # (B, ne + nr, 23)
-    NF = -Z[:, ne:, :]                                           # (B, |R|, 23)
+    unit = np.zeros((ne + nr, nr))
+    unit[ne:, :] = np.eye(nr)
+    W = np.linalg.solve(np.swapaxes(A[:, :, :ne + nr], 1, 2), np.broadcast_to(unit, (A.shape[0],) + unit.shape))
+    NF = -(np.swapaxes(W, 1, 2) @ A[:, :, ne + nr:])            # (B, |R|, 23)
     nb = len(tpl.basis)
     M = np.zeros((C.shape[0], nb, nb))
     for j, t in enumerate(tpl.action_rows):
@@ -394,8 +400,8 @@ def _charts() -> tuple[np.ndarray | None, ...]:
 
 
 #: instances solved together: the intermediate arrays of a chunk stay in the CPU caches (on
-#: this machine 64 instances per chunk are about 2.5x faster per instance than 2000)
-CHUNK = 64
+#: this machine chunks of 16-64 instances are about 2.5x faster per instance than one of 2000)
+CHUNK = 32
 
 
 def _solve_some(xf: np.ndarray, xd: np.ndarray, template: str | None,
