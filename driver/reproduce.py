@@ -193,11 +193,13 @@ DV_TROPICAL_MODELS = ["F", "E", "G", "G'"]
 #: deg X_[u] by the method after Theorem 4.4 (kind dv_tropical_degree): the rows of F per profile
 #: (Table 3's takes about 8 minutes of vertex enumeration, so only the full profile has it), and
 #: rows of G' (our G', the paper's G of Table 4): E+flambda (4 minutes) in both profiles, the
-#: other two (13 and 16 minutes) in the full profile; and G's f+E+flambda (1380 cones, 13 minutes)
+#: other two (13 and 16 minutes) in the full profile; G's f+E+flambda (1380 cones, 13 minutes,
+#: full); G''s f+E+lambda (the minimal problem of Section 5, 4 minutes, both).  E's rows are
+#: left out: trop(E) has 6498 maximal cones, about an hour of vertex enumeration per row
 DV_TROPICAL_DEGREES: dict[str, list[str]] = {
-    "quick": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+flambda"],
+    "quick": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+flambda", "f+E+lambda"],
     "full": ["F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "lambda1mu1+F+lambda2mu2",
-             "E+flambda", "lambda+E+flambda", "lambda1+E+flambda2", "f+E+flambda"],
+             "E+flambda", "lambda+E+flambda", "lambda1+E+flambda2", "f+E+flambda", "f+E+lambda"],
 }
 
 
