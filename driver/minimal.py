@@ -373,10 +373,12 @@ def solve_f_e_lambda(xf: Any, xd: Any, return_complex: bool = False, imag_tol: f
 
     ``xf``, ``xd``: arrays of shape (7, 2) or (B, 7, 2).  Returns per instance the list of real
     solutions (all 23 with ``return_complex=True``), each a dict with ``F`` (3x3, scaled to unit
-    Frobenius norm), ``f`` (formula (27); NaN where f^2 <= 0) and ``lam``; for a single instance
-    the list itself.  An instance whose data are degenerate (the 7x12 matrix has rank < 7) or
-    whose eliminated template is singular gives an empty list and is flagged in ``failed``
-    of :func:`solve_batch`; it never stops the batch.
+    Frobenius norm), ``f`` (formula (27); NaN where f^2 <= 0), ``lam``, ``real`` and ``residual``
+    (the largest |generator| at the normalized solution; above RESIDUAL_TOL it did not converge);
+    for a single instance the list itself.  An instance whose data are degenerate (the 7x12
+    matrix has rank < 7) or whose eliminated template is singular gives an empty list and is
+    flagged in ``failed`` of :func:`solve_batch`; it never stops the batch.  Instances with an
+    unconverged solution are solved again in other affine charts (see :func:`solve_batch`).
     """
     xf_, xd_, single = _check_input(xf, xd)
     res = solve_batch(xf_, xd_, return_complex=return_complex, imag_tol=imag_tol, template=template)
