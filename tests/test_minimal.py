@@ -133,7 +133,8 @@ def test_other_charts_recover_the_instances_the_first_one_misses():
     assert one["unstable"].sum() > 0 and missed(one).sum() > 0
     assert np.all(missed(one) <= one["unstable"])   # every miss of the first chart is flagged
     assert all_["unstable"].sum() <= 1 and missed(all_).mean() <= 0.005
-    assert all(q["residual"] <= 1e-8 for sols in all_["solutions"] for q in sols) or all_["unstable"].any()
+    for sols, unstable in zip(all_["solutions"], all_["unstable"]):   # stable: every solution converged
+        assert unstable or all(q["residual"] <= 1e-8 for q in sols)
     with pytest.raises(SolverInputError, match="charts must be between 1 and 4"):
         solve_batch(xf[:2], xd[:2], charts=0)
 

@@ -49,9 +49,9 @@ def test_cached_fans_match_their_summary_and_table4(cache):
         assert len(rays) == fan["f_vector"][0], model
         for cone in fan["maximal_cones"]:
             assert np.linalg.matrix_rank(np.vstack([rays[cone], lin])) == fan["dim"] + 1, (model, cone)
-        if model in table4 and table4[model].get("code_version", fan["code_version"]) == fan["code_version"]:
-            for col in ("dim", "lineality", "f_vector", "multiplicities"):
-                assert table4[model][col] == fan[col], (model, col)
+        # the same report writes both files, from the same jobs
+        for col in ("dim", "lineality", "f_vector", "multiplicities"):
+            assert table4[model][col] == fan[col], (model, col)
 
 
 def test_sampled_cones_lie_in_the_tropical_variety_with_their_multiplicity(cache):
