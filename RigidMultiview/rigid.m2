@@ -32,8 +32,16 @@
 -- one saturation by a linear form of v_1 per focal point f_4, f_5, ... .  The first (f_4) is by
 -- the variable v_(1,0): stage 2 puts it last in its order, and the saturation is read off the
 -- eliminated basis (bayerSaturate); f_5, f_6, ... use saturate.  Measured (ZZ/32003, seed 1):
--- n = 3 in 1.1 s instead of 3.5 s one-stage; n = 4 in about 43 s (stage 2 36 s, minimal
--- generators 6 s; saturate took 20 s more before) instead of 125 s.
+-- n = 3 in 1.1 s instead of 3.5 s one-stage; n = 4 in about 45 s instead of 125 s: stage 2
+-- 38-41 s, Bayer 0.2 s, the map to R 1.2 s, minimal generators by mingens 3.6-6 s (trim, which
+-- did the same job before, takes 8.8 s on the same input; saturate took 20 s more before Bayer).
+-- Stage 2 for n = 4, by sugar degree: <= 8 1.8 s, 9 +5.6 s, 10 +16.5 s (the basis is then
+-- complete), 11-12 +18 s of S-pairs that all reduce to zero.  Tried for stage 2 without gain
+-- (same run, default 40 s): block orders {Lex 3, GRevLex} 64 s, y in reverse order 55 s; MGB
+-- 83 s, F4 110 s, Strategy => LongPolynomial 39 s; three stages (y_0, then y_1 and y_2) 128 s;
+-- the ideals of the four camera triples added to the input 146 s; Y homogenized with the
+-- Hilbert-driven gb 30 s, but the Hilbert series needs a basis of that ideal first (grevlex
+-- 38-100 s by variable order).
 
 distanceRing = memoize (kk -> (x := local X; y := local Y; kk(monoid[x_0 .. x_3, y_0 .. y_3])))
 
@@ -157,7 +165,7 @@ normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     say("Groebner basis of the graph: " | toString numcols G | " elements");
     E := (map(R, S, toList(6 : 0_R) | gens R)) selectInSubring(1, G);
     say("elimination ideal: " | toString numcols E | " elements");
-    Jp := trim ideal E;
+    Jp := ideal mingens ideal E;
     say("minimal generators: " | toString numgens Jp);
     (Jp, M))
 
@@ -169,7 +177,16 @@ normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
 -- the elimination already has.
 bayerSaturate = (E, x) -> (
     i := index x;
-    matrix{apply(flatten entries E, g -> g // x^((first exponents leadMonomial g)#i))})
+    -- x^k divides g exactly, so g / x^k is the contraction of g by x^k; grouped by k, one
+    -- contract per power (dividing each g by `//` took 2.6 s for the 2190 elements of n = 4)
+    gs := flatten entries E;
+    ks := apply(gs, g -> (first exponents leadMonomial g)#i);
+    out := new MutableList from gs;
+    for k in unique ks do if k > 0 then (
+        pos := positions(ks, j -> j == k);
+        q := contract(x^k, matrix{apply(pos, j -> gs#j)});
+        scan(#pos, j -> out#(pos#j) = q_(0, j)));
+    matrix{toList out})
 
 -- "TwoStage": X, then Y (see the comment at the top for why the saturation makes it exact)
 twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
@@ -212,10 +229,12 @@ twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
         -- away from y the Eliminate order is grevlex in the order order2, which ends with bayerVar
         E = bayerSaturate(E, S2_(numgens S2 - 1));
         say "saturated by v_(1,0) (the focal point f_4 in the chart; Bayer, from the stage-2 basis)");
+    rest := if bayerVar === null then forms else drop(forms, 1);
     J2 := ideal (map(R, S2, toList(3 : 0_R) | order2)) E;
-    for l in (if bayerVar === null then forms else drop(forms, 1)) do (
+    say "mapped to R";
+    for l in rest do (
         J2 = saturate(J2, l);
         say "saturated by a linear form of v_1 (a focal point in the chart)");
-    J2 = trim J2;
+    J2 = ideal mingens J2;
     say("minimal generators: " | toString numgens J2);
     (J2, M))
