@@ -15,8 +15,9 @@ The solver follows the off-line elimination template exported by the M2 package
 3. the template filled from their coefficients; its square block over the columns E | R
    solved against the B columns (batched LU) gives the normal forms of R in B;
 4. the action matrix of the template's variable on the 23 standard monomials B;
-5. its eigenvectors are B evaluated at the 23 solutions; g1..g4 read off them and refined
-   by two Gauss-Newton steps on the ten equations;
+5. its eigenvectors are B evaluated at the 23 solutions; g1..g4 read off them, and the
+   near-real ones (NEAR_REAL; all 23 with ``return_complex``) refined by two Gauss-Newton steps
+   on the ten equations;
 6. m, F, λ and f (Lemma 5.1, formula (27)) for every solution.
 
 Stability: the square block of the template is badly conditioned (condition numbers around
@@ -29,8 +30,10 @@ instances without the true root, and the rest flagged ``unstable``.
 
 Speed: instances are solved in chunks of CHUNK (the intermediate arrays stay in cache); the
 generators and the Newton step's Jacobian are evaluated by gathers over their terms and by
-matrix products on monomial vectors, so that the template's LU solve and the 23x23 eig (the
-bench's baseline) are about half of the time.
+matrix products on monomial vectors; only the near-real roots are refined (about 11.3 of 23 on
+noise-free scenes), on the instances sorted by their number of such roots, and in real
+arithmetic where they are all real.  The template's LU solve and the 23x23 eig (the bench's
+baseline) are then about 60% of the time.
 """
 
 from __future__ import annotations
@@ -260,13 +263,17 @@ def _refine(tpl: Template, N: np.ndarray, coef: np.ndarray, gamma: np.ndarray, s
     nb, nl = coef.shape[0], len(build) + 1
     D = np.zeros((nb, 40 * nl))
     D[:, target] = coef[:, index] * factor
-    DT = np.swapaxes(D.reshape(nb, 40, nl), 1, 2).astype(complex)   # (B, L, 40)
-    Nc = N.astype(complex)
+    # real roots (eig gives them exactly real) stay real under the steps: real arithmetic, about
+    # twice as fast, when every root of the batch is real
+    dtype = float if np.all(gamma.imag == 0) else complex
+    gamma = gamma.real if dtype is float else gamma
+    DT = np.swapaxes(D.reshape(nb, 40, nl), 1, 2).astype(dtype)     # (B, L, 40)
+    Nc = N.astype(dtype)
     for _ in range(steps):
         gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
         m = np.swapaxes(Nc @ np.swapaxes(gt, 1, 2), 1, 2)        # (B, s, 12)
         f = _generator_values(tpl, m)                            # (B, s, 10)
-        mons = np.empty(gt.shape[:-1] + (nl,), dtype=complex)    # (B, s, L)
+        mons = np.empty(gt.shape[:-1] + (nl,), dtype=dtype)      # (B, s, L)
         mons[..., 0] = 1
         for j, (a, q) in enumerate(build, start=1):
             mons[..., j] = mons[..., a] * gt[..., q]
@@ -309,13 +316,11 @@ def focal_from_F(F: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(f2) & (f2 > 0), np.sqrt(np.abs(f2)), np.nan)
 
 
-def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None,
-                  chart: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """All 23 complex solutions per instance: m (B, 23, 12), gamma (B, 23, 4), and a residual
-    per solution (the largest |generator| at the normalized m).  Inputs (B, 7, 2).  ``chart``
-    (5x5 orthogonal, optional) replaces the null-space basis n1..n5 by (n1..n5) chart, i.e. the
-    affine chart gamma5 = 1 of (26) by another one (see :func:`solve_batch`'s retries)."""
-    tpl = load_template(template)
+def _eigen_stage(tpl: Template, xf: np.ndarray, xd: np.ndarray,
+                 chart: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 1-5 up to the eigenvectors: N (B, 12, 5), the generators' coefficients, the 23
+    unrefined roots gamma (B, 23, 4) and the data's singular values.  Raises LinAlgError when the
+    template of some instance is singular."""
     C = data_matrix(xf, xd)                                     # (B, 7, 12)
     _, s, vt = np.linalg.svd(C)                                 # full_matrices: vt (B, 12, 12)
     N = np.swapaxes(vt[:, 7:, :], 1, 2)                         # (B, 12, 5): n1..n5
@@ -348,13 +353,30 @@ def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None,
     V = np.swapaxes(V, 1, 2)                                    # (B, 23, 23): solutions x basis
     one = V[:, :, tpl.gamma_index[0]]
     gamma = V[:, :, tpl.gamma_index[1:]] / one[..., None]       # (B, 23, 4)
-    gamma = _refine(tpl, N, coef, gamma)
+    return N, coef, gamma, s
+
+
+def _points_and_residuals(tpl: Template, N: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """m = N (gamma, 1) (B, 23, 12) and the residual of every root: the largest |generator| at
+    the normalized m (infinite where m is not finite)."""
     gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
     m = np.swapaxes(N.astype(complex) @ np.swapaxes(gt, 1, 2), 1, 2)   # (B, 23, 12)
     mn = m / np.linalg.norm(m, axis=-1, keepdims=True)
     residual = np.abs(_generator_values(tpl, mn)).max(axis=-1)
-    return {"m": m, "gamma": gamma, "singular_values": s,
-            "residual": np.where(np.isfinite(residual), residual, np.inf)}
+    return m, np.where(np.isfinite(residual), residual, np.inf)
+
+
+def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None,
+                  chart: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """All 23 complex solutions per instance, each refined: m (B, 23, 12), gamma (B, 23, 4), and
+    a residual per solution (the largest |generator| at the normalized m).  Inputs (B, 7, 2).
+    ``chart`` (5x5 orthogonal, optional) replaces the null-space basis n1..n5 by (n1..n5) chart,
+    i.e. the affine chart gamma5 = 1 of (26) by another one (see :func:`solve_batch`'s retries)."""
+    tpl = load_template(template)
+    N, coef, gamma, s = _eigen_stage(tpl, xf, xd, chart)
+    gamma = _refine(tpl, N, coef, gamma)
+    m, residual = _points_and_residuals(tpl, N, gamma)
+    return {"m": m, "gamma": gamma, "singular_values": s, "residual": residual}
 
 
 def _split(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -404,40 +426,89 @@ def _charts() -> tuple[np.ndarray | None, ...]:
 #: instances solved together: the intermediate arrays of a chunk stay in the CPU caches (on
 #: this machine chunks of 16-64 instances are about 2.5x faster per instance than one of 2000)
 CHUNK = 32
+#: a root of the eigenvalue stage is refined by Newton's method when each of g1..g4 has
+#: |Im g| <= NEAR_REAL (1 + |g|).  LAPACK's eig of the real action matrix returns the real
+#: eigenvalues with exactly real eigenvectors, so the real roots are all among them (on 2000
+#: noise-free scenes every root that is real after refinement had imaginary part 0 before); the
+#: margin keeps two close real roots that the eigenvalue stage turned into a complex pair.  Only
+#: real solutions are returned unless return_complex=True, which refines all 23.
+NEAR_REAL = 1e-2
+#: an unrefined root whose residual exceeds this counts as unconverged, like a refined one above
+#: RESIDUAL_TOL: the eigenvalue stage went wrong there, and the instance is solved in another chart
+UNREFINED_TOL = 1e-4
 
 
-def _solve_some(xf: np.ndarray, xd: np.ndarray, template: str | None,
-                chart: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """m (k, 23, 12) and residuals (k, 23) for k instances in one chart, in chunks of CHUNK; an
-    instance whose eliminated template is singular gets NaN and infinite residuals."""
-    if xf.shape[0] > CHUNK:
-        parts = [_solve_some(xf[i:i + CHUNK], xd[i:i + CHUNK], template, chart)
-                 for i in range(0, xf.shape[0], CHUNK)]
-        return np.concatenate([q[0] for q in parts]), np.concatenate([q[1] for q in parts])
-    try:
-        out = solve_complex(xf, xd, template, chart)
-        return out["m"], out["residual"]
-    except np.linalg.LinAlgError:  # a singular template in the batch: find it instance by instance
-        nb = len(load_template(template).basis)
-        m = np.full((xf.shape[0], nb, 12), np.nan, dtype=complex)
-        res = np.full((xf.shape[0], nb), np.inf)
-        for b in range(xf.shape[0]):
-            try:
-                out = solve_complex(xf[b:b + 1], xd[b:b + 1], template, chart)
-                m[b], res[b] = out["m"][0], out["residual"][0]
-            except np.linalg.LinAlgError:
-                pass
-        return m, res
+def _solve_some(xf: np.ndarray, xd: np.ndarray, template: str | None, chart: np.ndarray | None,
+                refine_all: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """m (k, 23, 12), residuals (k, 23) and the mask of refined roots (k, 23) for k instances in
+    one chart; an instance whose eliminated template is singular gets NaN and infinite
+    residuals.  The eigenvalue stage runs in chunks of CHUNK; then the Newton refinement of the
+    near-real roots (all roots with ``refine_all``) runs on the instances sorted by their number
+    of such roots, in chunks of CHUNK, each with the near-real roots of an instance first, so that
+    a chunk refines only as many roots per instance as its largest count (about 11.3 of 23 on
+    average instead of 23)."""
+    tpl = load_template(template)
+    k, nb = xf.shape[0], len(tpl.basis)
+    N = np.zeros((k, 12, 5))
+    coef = None
+    gamma = np.full((k, nb, 4), np.nan, dtype=complex)
+    ok = np.ones(k, dtype=bool)
+    for i in range(0, k, CHUNK):
+        sl = slice(i, min(i + CHUNK, k))
+        try:
+            parts = [_eigen_stage(tpl, xf[sl], xd[sl], chart)]
+            rows = [np.arange(sl.start, sl.stop)]
+        except np.linalg.LinAlgError:  # a singular template in the chunk: find it instance by instance
+            parts, rows = [], []
+            for b in range(sl.start, sl.stop):
+                try:
+                    parts.append(_eigen_stage(tpl, xf[b:b + 1], xd[b:b + 1], chart))
+                    rows.append(np.array([b]))
+                except np.linalg.LinAlgError:
+                    ok[b] = False
+        for (Nb, cb, gb, _), r in zip(parts, rows):
+            if coef is None:
+                coef = np.zeros((k, cb.shape[1]))
+            N[r], coef[r], gamma[r] = Nb, cb, gb
+    refined = np.zeros((k, nb), dtype=bool)
+    if coef is not None:
+        with np.errstate(invalid="ignore"):
+            near = np.all(np.abs(gamma.imag) <= NEAR_REAL * (1 + np.abs(gamma)), axis=-1)
+        near = (near | refine_all) & ok[:, None]
+        count = near.sum(axis=1)
+        order = np.argsort(count, kind="stable")
+        first = np.argsort(~near, axis=1, kind="stable")        # each instance's near-real roots first
+        for i in range(0, k, CHUNK):
+            idx = order[i:i + CHUNK]
+            s = int(count[idx].max())
+            if s == 0:
+                continue
+            cols = first[idx, :s]
+            gamma[idx[:, None], cols] = _refine(tpl, N[idx], coef[idx], gamma[idx[:, None], cols])
+            refined[idx[:, None], cols] = True
+    m = np.full((k, nb, 12), np.nan, dtype=complex)
+    res = np.full((k, nb), np.inf)
+    for i in range(0, k, CHUNK):
+        sl = slice(i, min(i + CHUNK, k))
+        m[sl], res[sl] = _points_and_residuals(tpl, N[sl], gamma[sl])
+    m[~ok], res[~ok] = np.nan, np.inf
+    return m, res, refined
+
+
+def _converged(res: np.ndarray, refined: np.ndarray) -> np.ndarray:
+    """Per root: converged (a refined root within RESIDUAL_TOL, an unrefined one within UNREFINED_TOL)."""
+    return np.where(refined, res <= RESIDUAL_TOL, res <= UNREFINED_TOL)
 
 
 def solve_batch(xf: np.ndarray, xd: np.ndarray, return_complex: bool = False, imag_tol: float = 1e-8,
                 template: str | None = None, charts: int = N_CHARTS) -> dict[str, Any]:
     """Like :func:`solve_f_e_lambda` for (B, 7, 2) arrays, with per-instance flags:
     ``failed`` (bool array: degenerate data or a singular template in every chart), ``reason``
-    (list of str or None), ``residual`` (the largest residual of the instance's 23 solutions)
-    and ``unstable`` (bool array: some solution still has residual > RESIDUAL_TOL after
-    ``charts`` charts).  Instances with an unconverged solution are solved again in the next
-    chart, and the chart with the most converged solutions is kept."""
+    (list of str or None), ``residual`` (the largest residual of the instance's refined
+    solutions) and ``unstable`` (bool array: after ``charts`` charts some refined solution still
+    has residual > RESIDUAL_TOL, or some unrefined root > UNREFINED_TOL).  Instances with an
+    unconverged root are solved again in the next chart, and the chart with the most converged
+    roots is kept."""
     xf, xd, _ = _check_input(xf, xd)
     if not 1 <= charts <= N_CHARTS:
         raise SolverInputError(f"charts must be between 1 and {N_CHARTS}, got {charts}")
@@ -451,30 +522,35 @@ def solve_batch(xf: np.ndarray, xd: np.ndarray, return_complex: bool = False, im
     nbasis = len(load_template(template).basis)
     m = np.full((nb, nbasis, 12), np.nan, dtype=complex)
     res = np.full((nb, nbasis), np.inf)
+    refined = np.zeros((nb, nbasis), dtype=bool)
     todo = ok
+    # the worst residual of an instance over its refined roots (infinite if none is refined)
+    worst_of = lambda r, f: np.where(f.any(axis=1), np.max(np.where(f, r, 0.0), axis=1), np.inf)  # noqa: E731
     for chart in _charts()[:charts]:
         if todo.size == 0:
             break
-        m2, r2 = _solve_some(xf[todo], xd[todo], template, chart)
-        good_old = np.sum(res[todo] <= RESIDUAL_TOL, axis=1)
-        good_new = np.sum(r2 <= RESIDUAL_TOL, axis=1)
-        better = (good_new > good_old) | ((good_new == good_old) & (r2.max(axis=1) < res[todo].max(axis=1)))
-        m[todo[better]], res[todo[better]] = m2[better], r2[better]
-        todo = todo[res[todo].max(axis=1) > RESIDUAL_TOL]
+        m2, r2, f2 = _solve_some(xf[todo], xd[todo], template, chart, refine_all=return_complex)
+        good_old = np.sum(_converged(res[todo], refined[todo]), axis=1)
+        good_new = np.sum(_converged(r2, f2), axis=1)
+        better = (good_new > good_old) | ((good_new == good_old) & (worst_of(r2, f2) < worst_of(res[todo], refined[todo])))
+        better &= np.any(np.isfinite(r2), axis=1)
+        t = todo[better]
+        m[t], res[t], refined[t] = m2[better], r2[better], f2[better]
+        todo = todo[~np.all(_converged(res[todo], refined[todo]), axis=1)]
     singular = ~degenerate & ~np.any(np.isfinite(res), axis=1)
     for b in np.flatnonzero(singular):
         reason[b] = "singular elimination template"
     solved = np.flatnonzero(~degenerate & ~singular)
-    _collect_all(sols, solved, m[solved], res[solved], return_complex, imag_tol)
-    worst = res.max(axis=1)
+    _collect_all(sols, solved, m[solved], res[solved], return_complex, imag_tol, refined[solved])
+    unstable = ~degenerate & ~singular & ~np.all(_converged(res, refined), axis=1)
     return {"solutions": sols, "failed": degenerate | singular, "reason": reason,
-            "residual": worst, "unstable": ~degenerate & ~singular & (worst > RESIDUAL_TOL)}
+            "residual": worst_of(res, refined), "unstable": unstable}
 
 
-def _collect_all(sols, idx, m, residual, return_complex, imag_tol) -> None:
-    """The solutions of the instances ``idx`` (m (k, 23, 12), residuals (k, 23)): the real ones,
-    or all; every step vectorized over the instances and their solutions."""
-    finite = np.all(np.isfinite(m), axis=-1)
+def _collect_all(sols, idx, m, residual, return_complex, imag_tol, refined) -> None:
+    """The solutions of the instances ``idx`` (m (k, 23, 12), residuals (k, 23)): the real ones
+    among the refined roots, or all; every step vectorized over the instances and their solutions."""
+    finite = np.all(np.isfinite(m), axis=-1) & refined
     m = np.where(finite[..., None], m, 1.0)
     m = m / np.linalg.norm(m, axis=-1, keepdims=True)
     X, lam = _split(m)                                            # (k, 23, 3, 3), (k, 23)

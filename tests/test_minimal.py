@@ -139,6 +139,50 @@ def test_other_charts_recover_the_instances_the_first_one_misses():
         solve_batch(xf[:2], xd[:2], charts=0)
 
 
+def test_refining_only_the_near_real_roots_keeps_every_real_solution():
+    """The default path refines only the near-real roots (NEAR_REAL), sorted by their number per
+    instance and in real arithmetic where they are real; the real solutions it returns are those
+    of refining all 23 roots (return_complex=True): the same number per instance, λ equal to
+    1e-12 (relative to max(1, |λ|)) for 99% of them and to 1e-4 for all (300 scenes, seed 21: the
+    largest difference, 6e-6, is a root with |λ| = 100 where rounding in the two Newton steps of
+    an ill-conditioned Jacobian differs between real and complex arithmetic)."""
+    xf, xd, _ = paper_scenes(300, 21)
+    few, every = solve_batch(xf, xd), solve_batch(xf, xd, return_complex=True)
+    assert np.array_equal(few["unstable"], every["unstable"])
+    counts, diff = [], []
+    for a, b in zip(few["solutions"], every["solutions"]):
+        la = np.sort([q["lam"] for q in a])
+        lb = np.sort([q["lam"].real for q in b if q["real"]])
+        assert len(la) == len(lb)
+        diff.extend(np.abs(la - lb) / np.maximum(1, np.abs(lb)))
+        assert all(q["real"] and q["residual"] <= 1e-8 for q in a)
+        counts.append(len(a))
+    assert np.quantile(diff, 0.99) <= 1e-12 and max(diff) <= 1e-4
+    assert 9 <= np.mean(counts) <= 14   # about 11 real roots of 23 on noise-free scenes
+
+
+def test_real_arithmetic_refinement_matches_the_complex_one():
+    from driver.minimal import _eigen_stage, _refine
+    tpl = load_template()
+    xf, xd, _ = paper_scenes(8, 4)
+    N, coef, gamma, _ = _eigen_stage(tpl, xf, xd, None)
+    real = np.all(gamma.imag == 0, axis=-1)
+    b, s = np.nonzero(real)
+    g = gamma[b, s][:, None, :]
+    as_real = _refine(tpl, N[b], coef[b], g.real.astype(complex))          # all real: float path
+    as_complex = _refine(tpl, N[b], coef[b], g + 1e-300j)                 # forced complex path
+    assert as_real.dtype == float and as_complex.dtype == complex
+    d = np.abs(as_real - as_complex.real).max(axis=-1)[:, 0] / (1 + np.abs(as_real).max(axis=-1)[:, 0])
+    assert np.median(d) <= 1e-13 and np.abs(as_complex.imag).max() <= 1e-12
+
+
+def test_unrefined_roots_count_as_converged_only_within_their_tolerance():
+    from driver.minimal import RESIDUAL_TOL, UNREFINED_TOL, _converged
+    res = np.array([[RESIDUAL_TOL / 2, RESIDUAL_TOL * 2, UNREFINED_TOL / 2, UNREFINED_TOL * 2, np.inf]])
+    refined = np.array([[True, True, False, False, False]])
+    assert _converged(res, refined).tolist() == [[True, False, True, False, False]]
+
+
 def test_fel_numpy_job_and_its_failures():
     from driver.jobs import run_batch
     [o] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 50}])
