@@ -33,6 +33,7 @@ export {
 load "./RigidMultiview/cameras.m2"
 load "./RigidMultiview/multiview.m2"
 load "./RigidMultiview/rigid.m2"
+load "./RigidMultiview/triples.m2"
 load "./RigidMultiview/generators.m2"
 load "./RigidMultiview/constraints.m2"
 load "./RigidMultiview/fan.m2"

@@ -335,7 +335,12 @@ Inputs
   Strategy => String
     {\tt "TwoStage"} (default): the normal form, eliminating $X$ and then $Y$, with one saturation
     per focal point inside the affine chart ($n \geq 4$), which makes the result exact (the
-    argument is in the source, {\tt RigidMultiview/rigid.m2}); {\tt "Sparse"}: the paper's speed-up
+    argument is in the source, {\tt RigidMultiview/rigid.m2}); {\tt "Triples"}: the sum of the
+    ideals $J_A \cap k[u_S, v_T]$ for all pairs of camera triples $S, T$ (Conjecture 6 says the
+    minimal generators come from two triples), each by two stages, followed by a certificate that
+    this sum is all of $J_A$ (nonzerodivisor checks and an ideal membership, argued in
+    {\tt RigidMultiview/triples.m2}); when the certificate fails it falls back to {\tt "TwoStage"}.
+    It is slower than {\tt "TwoStage"} for $n = 4$ but reaches $n = 5$; {\tt "Sparse"}: the paper's speed-up
     with the normal form $A'_i = M_iA_iN$, eliminating $X$ and $Y$ together; {\tt "Eliminate"}:
     the paper's Listing 1 with the cameras as given
   Constraint => RingElement
@@ -370,6 +375,9 @@ Description
     tally degrees J
     J == rigidMultiviewIdeal(A, Strategy => "Eliminate")
     J == rigidMultiviewIdeal(A, Strategy => "Sparse")
+    B = randomCameras(3, Seed => 3, CoefficientRing => ZZ/32003);
+    JB = rigidMultiviewIdeal(B, Strategy => "Triples", ImageCoordinates => "Normalized");
+    JB == rigidMultiviewIdeal(B, ImageCoordinates => "Normalized")
   Text
     Any irreducible bihomogeneous constraint works (Theorem 10), e.g. that $Y$ lies on the plane
     through $X$ with normal $(1,2,3)$ in affine coordinates:

@@ -113,7 +113,7 @@ changeImageCoordinates = (F, Ms) -> (
                     if c == b then flatten entries(Ms#b * transpose matrix{blockVars#b}) else blockVars#c))) G,
         F, select(#Ms, b -> Ms#b != 1)))
 
-rigidStrategies = {"TwoStage", "Sparse", "Eliminate"}
+rigidStrategies = {"TwoStage", "Triples", "Sparse", "Eliminate"}
 rigidCache = new MutableHashTable
 
 rigidMultiviewIdeal = method(Options => {Strategy => "TwoStage", Constraint => null, CoefficientRing => null,
@@ -124,7 +124,7 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     if not member(o.ImageCoordinates, {"Original", "Normalized"}) then
         error(fn | ": unknown ImageCoordinates " | toString o.ImageCoordinates | "; expected \"Original\" or \"Normalized\"");
     if not member(o.Strategy, rigidStrategies) then
-        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"TwoStage\", \"Sparse\" or \"Eliminate\"");
+        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"TwoStage\", \"Triples\", \"Sparse\" or \"Eliminate\"");
     kk := if o.CoefficientRing === null then ring first A else o.CoefficientRing;
     if not (kk === QQ or isFinitePrimeField kk) then
         error(fn | ": expected CoefficientRing QQ or ZZ/p, got " | toString kk);
@@ -135,6 +135,7 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     t0 := cpuTime();
     say := msg -> if o.Verbose then stderr << "-- rigidMultiviewIdeal: " << msg << " (" << cpuTime() - t0 << " s)" << endl;
     if not rigidCache#?key then rigidCache#key = (if o.Strategy == "TwoStage" then twoStageRigidIdeal
+        else if o.Strategy == "Triples" then triplesRigidIdeal
         else normalizedRigidIdeal)(A, Q, o.Strategy, o.GroebnerStrategy, say);
     (Jp, M) := rigidCache#key;
     if o.ImageCoordinates == "Normalized" then return Jp;

@@ -302,3 +302,20 @@ assert(ideal bayerSaturate(E, d) == saturate(I, d) and saturate(I, d) != I);
 I = ideal(a*d - b*c, b*d^2 - c^3, a * d^3);
 assert(ideal bayerSaturate(gens gb I, d) == saturate(I, d));
 ///
+
+-- Strategy "Triples" (pairs of camera triples, certified) agrees with "TwoStage" for n = 3, and
+-- the certificate refuses a candidate with a generator missing
+TEST ///
+debug RigidMultiview;
+kk = ZZ/32003;
+A = randomCameras(3, Seed => 4, CoefficientRing => kk);
+J = rigidMultiviewIdeal(A, Strategy => "Triples", ImageCoordinates => "Normalized");
+assert(numgens J == 177 and J == rigidMultiviewIdeal(A, ImageCoordinates => "Normalized"));
+(N, M, Ap) = sparseNormalForm A;
+Q = distanceConstraint(1, CoefficientRing => kk);
+g = flatten entries gens J;
+(ok, mg, checks) = rigidCertificate(A, N, Ap, Q, gens J, ring J, s -> null);
+assert(ok and #checks == 3 and ideal mg == J);
+(ok, mg, checks) = rigidCertificate(A, N, Ap, Q, matrix{drop(g, {#g - 1, #g - 1})}, ring J, s -> null);
+assert(not ok);
+///
