@@ -340,7 +340,8 @@ Inputs
     minimal generators come from two triples), each by two stages, followed by a certificate that
     this sum is all of $J_A$ (nonzerodivisor checks and an ideal membership, argued in
     {\tt RigidMultiview/triples.m2}); when the certificate fails it falls back to {\tt "TwoStage"}.
-    It is slower than {\tt "TwoStage"} for $n = 4$ but reaches $n = 5$; {\tt "Sparse"}: the paper's speed-up
+    It is slower than {\tt "TwoStage"} for $n = 4$; for $n = 5$ its candidate takes about half
+    an hour and the certificate's Hilbert-series checks longer; {\tt "Sparse"}: the paper's speed-up
     with the normal form $A'_i = M_iA_iN$, eliminating $X$ and $Y$ together; {\tt "Eliminate"}:
     the paper's Listing 1 with the cameras as given
   Constraint => RingElement
