@@ -322,3 +322,12 @@ assert(JO.cache#"rigidCertificate" === J.cache#"rigidCertificate");
 (ok, mg, checks, cd) = rigidCertificate(A, N, Ap, Q, matrix{drop(g, {#g - 1, #g - 1})}, ring J, s -> null);
 assert(not ok);
 ///
+
+-- over QQ the certificate's bases are by gb (MathicGB takes only ZZ/p), the check Hilbert-driven
+TEST ///
+A = randomCameras(3, Seed => 4);
+J = rigidMultiviewIdeal(A, Strategy => "Triples", ImageCoordinates => "Normalized");
+assert(coefficientRing ring J === QQ and numgens J == 177);
+assert(J.cache#"rigidCertificate"#"codim" == 7 and #J.cache#"rigidCertificate"#"checks" == 3);
+assert(all(J.cache#"rigidCertificate"#"checks", c -> c#1));
+///

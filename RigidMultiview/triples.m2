@@ -18,25 +18,34 @@
 --         + the 2x2 minors of [A'_i Y~(v) | v_i], i = 1..n.
 -- With J2 = (K1 + G_Y) cap k[u,v] and J_A = J2 : l^infinity (rigid.m2, l a linear form of v_1
 -- vanishing at the images A'_1 f_j of the focal points in the chart), hence
---   J_A = J'' : (v_12 v_22 l)^infinity        (J'' lies in J_A, which is prime and misses h).
+--   J_A = J'' : (v_12 v_22 l)^infinity        (J'' lies in J_A, which is prime and misses v_12 v_22 l).
 -- So if J'' is contained in J' and v_12, v_22 and l are nonzerodivisors modulo J', then
 -- J_A is contained in J' : (v_12 v_22 l)^infinity = J', and J' = J_A.  The checks: a Groebner
 -- basis of J' for grevlex with v_12 last (v_12 is a nonzerodivisor iff it divides no leading
--- term, Bayer), the normal forms of J'' modulo it, and for z = v_22 and l the Hilbert series:
--- z is a nonzerodivisor iff HS(R/(J' + z)) = (1 - T^deg z) HS(R/J'); the basis of J' + z is
--- computed Hilbert-driven with that series, which can only be reached when it is the true one:
--- HS(R/(J' + z)) = HS(R/J') - T^deg z HS(R/(J' : z)) is coefficientwise at least
--- (1 - T^deg z) HS(R/J'), so the driven basis expects at least as many leading terms in each
--- degree as there are and is never cut short; it meets the series exactly when J' : z = J'.
--- Measured (ZZ/32003, seed 1, CPU): n = 4 40 s, as "TwoStage" in the same run (10 pairs 14 s,
--- basis 13 s, series 1 s, two Hilbert-driven bases 5 and 6 s).  Also measured: a basis with z
--- last (Bayer) for the two Hilbert-driven checks, 10.3-10.6 s each for n = 4 (plain or
--- Hilbert-driven) instead of 7-8 s; minimal generators of each pair before the union, 4 s more
--- for the same basis; the checks from the candidate's generators instead of its basis, 16-18 s
--- each.  M2 1.21's tasks (schedule) gave no speed-up for two bases at once (22 s vs 23 s wall).
+-- term, Bayer), the normal forms of J'' modulo it, and for the product z = v_22 l (of all the
+-- forms l; a product is a nonzerodivisor iff each factor is) the Hilbert series: z is a
+-- nonzerodivisor iff HS(R/(J' + z)) = (1 - T^deg z) HS(R/J').  Over ZZ/p the bases are by
+-- MathicGB; over QQ by gb, and the basis of J' + z Hilbert-driven with that series, which can
+-- only be reached when it is the true one: HS(R/(J' + z)) = HS(R/J') - T^deg z HS(R/(J' : z)) is
+-- coefficientwise at least (1 - T^deg z) HS(R/J'), so the driven basis expects at least as many
+-- leading terms in each degree as there are and is never cut short; it meets the series exactly
+-- when J' : z = J'.
+-- Measured (ZZ/32003, seed 1, CPU): n = 3 1.4 s (TwoStage 1.0 s), n = 4 23 s (TwoStage 36 s in
+-- the same run): 10 pairs 13 s, basis of the candidate 2.8 s, J'' and codim 1.0 s, the check
+-- of z = v_22 v_10 3.5 s, minimal generators 2.8 s.  Before (gb for every basis, one check per
+-- factor): n = 4 40 s (basis 13 s, two checks 5 and 6 s).  Also measured: F4 (MathicGB's) for
+-- the candidate 37 s, gb 11 s, MathicGB 2.9 s (no gain from its "Threads" option here); each
+-- factor of z by its own basis 2.0-2.8 s; substituting z = 0 in a ring without that variable
+-- saves the basis what the ring map costs (1.9-2.2 s plus 0.5-1 s); a basis with z last (Bayer)
+-- for the checks, 10.3-10.6 s each by gb; minimal generators of each pair before the union, 4 s
+-- more; the pairs' stage 2 by saturating J''_(S,T) instead (two Bayer bases by MathicGB), the
+-- same 1.0 s per pair.  M2 1.21's tasks (schedule) gave no speed-up for two bases at once
+-- (22 s vs 23 s wall) and run no two `run` calls at once; M2 processes for the pairs would
+-- need the polynomials as text (toString and value: 20 s each way for the 2144 of n = 4).
 
--- J_(S,T), contained in J_A, in the normal form's image coordinates, as a matrix over R
-pairOfTriplesIdeal = (Ap, N, Q, S, T, R, gbStrategy) -> (
+-- J_(S,T), contained in J_A, in the normal form's image coordinates, as a matrix over the ring
+-- of imgs, the images of the variables u_(i,j), v_(i,j) of rigidRing n (in that order)
+pairOfTriplesIdeal = (Ap, N, Q, S, T, imgs, gbStrategy) -> (
     kk := ring first Ap; n := #Ap;
     F := apply(Ap, focalPoint);
     -- world coordinates: the focal points of T, then one of S (or a unit vector)
@@ -53,12 +62,22 @@ pairOfTriplesIdeal = (Ap, N, Q, S, T, R, gbStrategy) -> (
     S2 := kk(monoid[y_0 .. y_2, us, vs, MonomialOrder => Eliminate 3]);
     V := transpose matrix pack(3, drop(gens S2, 3 + 3 * #S));
     E := stageTwo(S2, K1, take(drop(gens S2, 3), 3 * #S), apply(T, t -> B#t), V, gbStrategy);
-    (map(R, S2, toList(3 : 0_R) | flatten apply(S, s -> apply(3, j -> R_(3 * s + j)))
-            | flatten apply(T, t -> apply(3, j -> R_(3 * n + 3 * t + j))))) E)
+    R := ring first imgs;
+    (map(R, S2, toList(3 : 0_R) | flatten apply(S, s -> apply(3, j -> imgs#(3 * s + j)))
+            | flatten apply(T, t -> apply(3, j -> imgs#(3 * n + 3 * t + j))))) E)
 
--- the certificate above for a candidate Jc (a matrix over R, normal-form coordinates, contained
--- in J_A): (true or false, minimal generators of Jc, a list of (check, outcome), codim Jc from the
--- leading terms of its basis)
+-- the ring of the certificate's bases: the variables of R with v_(1,2) last, grevlex, in the
+-- standard grading (see rigidCertificate); (S, the map R -> S)
+certificateRing = memoize (R -> (
+    n := numgens R // 6;
+    x1 := R_(3 * n + 2);
+    ord := delete(x1, gens R) | {x1};
+    S := (coefficientRing R)(monoid[ord]);
+    (S, map(S, R, apply(gens R, w -> S_(position(ord, z -> z == w)))))))
+
+-- the certificate above for a candidate Jc (a matrix over R or over certificateRing R,
+-- normal-form coordinates, contained in J_A): (true or false, minimal generators of Jc over R
+-- (null when false), a list of (check, outcome), codim Jc from the leading terms of its basis)
 rigidCertificate = (A, N, Ap, Q, Jc, R, say) -> (
     kk := ring first A; n := #A;
     v := (i, j) -> R_(3 * n + 3 * (i - 1) + j);
@@ -66,7 +85,7 @@ rigidCertificate = (A, N, Ap, Q, Jc, R, say) -> (
         error "rigidMultiviewIdeal: internal error: the normal form's first two cameras are not coordinate projections";
     -- stage 1 of "TwoStage": K1 in k[y, u]
     (S1, K1) := stageOne(Ap, N, Q, take(gens R, 3 * n), null);
-    (U, V) := pointMatrices R;
+    V := last pointMatrices R;
     -- J'': K1 homogenized in Y and evaluated at Y~(v), and the minors at Y~(v)
     Yt := {v(2,0) * v(1,2), v(1,0) * v(2,2), v(1,1) * v(2,2), v(1,2) * v(2,2)};
     y := local y;
@@ -89,36 +108,46 @@ rigidCertificate = (A, N, Ap, Q, Jc, R, say) -> (
     -- so its basis and minimal generators are too (reduction by multihomogeneous elements keeps
     -- multidegrees), and the Hilbert series is in one variable (n = 4: 1 s, in Z^8 5.5 s); the
     -- nonzerodivisor criterion below holds for any grading in which z has positive degree
-    x1 := v(1,2);
-    ord := delete(x1, gens R) | {x1};
-    S := kk(monoid[ord]);
-    toS := map(S, R, apply(gens R, w -> S_(position(ord, z -> z == w))));
-    I := ideal toS Jc;
-    G := gb I;
-    say("certificate: basis of the candidate with v_(1,2) last, " | toString numcols gens G | " elements");
-    cd := codim monomialIdeal leadTerm gens G;
-    ok := not any(flatten entries leadTerm gens G, m -> (first exponents m)#(numgens S - 1) > 0);
+    (S, toS) := certificateRing R;
+    I := ideal(if ring Jc === S then Jc else toS Jc);
+    G := certificateBasis(I, null);
+    say("certificate: basis of the candidate with v_(1,2) last, " | toString numcols G | " elements");
+    cd := codim monomialIdeal leadTerm G;
+    ok := not any(flatten entries leadTerm G, m -> (first exponents m)#(numgens S - 1) > 0);
     checks = append(checks, ("v_(1,2) a nonzerodivisor (Bayer)", ok));
-    inJ := all(Jpp, g -> (toS g) % G == 0);
+    G0 := forceGB G;
+    inJ := all(Jpp, g -> (toS g) % G0 == 0);
     checks = append(checks, ("J'' contained in the candidate", inJ));
     ok = ok and inJ;
     say("certificate: " | toString(#Jpp) | " polynomials of J'' reduced");
+    p := poincare monomialIdeal leadTerm G;
     if ok then (
-        p := poincare monomialIdeal leadTerm gens G;
-        say "certificate: Hilbert series of the candidate";
-        TT := degreesRing S;
-        for z in {v(2,2)} | ls do if ok then (
-            zS := toS z;
-            -- from the basis G rather than from Jc (n = 4: 7 s instead of 16 s)
-            I2 := ideal gens G + ideal zS;
-            e := p * (1 - TT_0);
-            poincare I2 = e;
-            G2 := gens gb I2;
-            nzd := poincare monomialIdeal leadTerm G2 == e;
-            checks = append(checks, (toString z | " a nonzerodivisor (Hilbert series)", nzd));
-            say("certificate: " | toString z | " a nonzerodivisor: " | toString nzd);
-            ok = ok and nzd));
+        -- v_(2,2) and the forms l are nonzerodivisors iff their product z is: one basis of J' + z
+        -- from the basis G (n = 4, MGB: 2.8 s for v_(2,2) v_(1,0); each factor alone 2.0-2.8 s;
+        -- substituting z = 0 in a ring without one variable, measured too, saves a linear check
+        -- what the ring map costs)
+        z := product({v(2,2)} | ls);
+        e := p * (1 - (degreesRing S)_0^(first degree toS z));
+        nzd := poincare monomialIdeal leadTerm certificateBasis(ideal G + ideal toS z, e) == e;
+        checks = append(checks, (toString z | " a nonzerodivisor (Hilbert series)", nzd));
+        say("certificate: " | toString z | " a nonzerodivisor: " | toString nzd);
+        ok = nzd);
+    -- minimal generators of Jc (only when certified: n = 5 spends most of its time here) from a
+    -- basis computed Hilbert-driven with the series of G, the true one: n = 4 2.0-2.8 s, n = 5 737 s
+    if not ok then return (ok, null, checks, cd);
+    poincare I = p;
     (ok, sub(mingens I, R), checks, cd))
+
+-- a Groebner basis (a matrix) of a homogeneous ideal I over S: by MathicGB (groebnerBasis,
+-- Strategy => "MGB") over ZZ/p, p < 2^16 (for larger p groebnerBasis itself uses gb) -- for the certificate's grevlex bases 3-4 times faster than gb
+-- (n = 4: the candidate 2.9 s instead of 11.0 s, F4 37 s) --, over QQ (which MGB does not
+-- take) by gb, Hilbert-driven when a series numerator is given: a driven basis expects at least
+-- as many leading terms in each degree as there are (the true series of each check is
+-- coefficientwise at least the expected one, see above), so it is never cut short
+certificateBasis = (I, hs) -> (
+    if char ring I > 0 then groebnerBasis(I, Strategy => "MGB") else (
+        if hs =!= null then poincare I = hs;
+        gens gb I))
 
 -- Strategy "Triples"
 triplesRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
@@ -128,11 +157,16 @@ triplesRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     R := rigidRing(n, CoefficientRing => kk);
     QR := ring Q;
     symmetric := Q == (map(QR, QR, drop(gens QR, 4) | take(gens QR, 4))) Q;
-    swapUV := map(R, R, drop(gens R, 3 * n) | take(gens R, 3 * n));
+    -- the pairs straight into the certificate's ring (a ring map of the union costs 1 s, n = 4)
+    (CS, toCS) := certificateRing R;
+    imgs := apply(gens R, w -> toCS w);
+    back := map(R, CS, apply(gens CS, q -> R_(position(imgs, r -> r == q))));
+    swapR := drop(gens R, 3 * n) | take(gens R, 3 * n);
+    swapUV := map(CS, CS, apply(gens CS, q -> toCS swapR#(index back q)));
     trip := subsets(n, 3);
     pieces := flatten for S in trip list for T in trip list (
         if symmetric and S > T then continue;
-        E := pairOfTriplesIdeal(Ap, N, Q, S, T, R, gbStrategy);
+        E := pairOfTriplesIdeal(Ap, N, Q, S, T, imgs, gbStrategy);
         if symmetric and S != T then {E, swapUV E} else {E});
     -- overlapping pairs give the same reduced basis elements (n = 4: 4129 polynomials, 2053
     -- distinct; the basis of the candidate then 12.4 s instead of 14.4 s)
