@@ -60,7 +60,8 @@ RM_SPECS: dict[str, dict[str, Any]] = {
               "section4": ["example14", "corollary13_world", "corollary13", "proposition12"]},
     "full": {"field": 32003, "seeds": {"2": list(range(1, 1001)), "3": list(range(1, 101)),
                                        "4": list(range(1, 101)), "5": [1, 2, 3]}, "betti3": True,
-             # n = 5 by rigidMultiviewIdeal's Strategy "Triples" (certified; about an hour per seed,
+             # n = 5 by rigidMultiviewIdeal's Strategy "Triples" (certified; 22 minutes of CPU and
+             # 9.6 GB for seed 1, so at most two such jobs fit in this machine's 23 GB at once;
              # "TwoStage" did not finish in 30 minutes), with a wall-clock limit of its own
              "strategy": {"5": "Triples"}, "timeout": {"5": 4 * 3600},
              "theorem7": True, "corollary9": True, "remark5_ugb": list(range(1, 21)),
