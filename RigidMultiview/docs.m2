@@ -342,7 +342,7 @@ Inputs
     {\tt RigidMultiview/triples.m2}); when the certificate fails it falls back to {\tt "TwoStage"}.
     What was checked, and the codimension read off the certificate's Gr\"obner basis, are kept in
     {\tt J.cache\#"rigidCertificate"}.  Over {\tt ZZ/p} the certificate's Gr\"obner bases are
-    computed by MathicGB.  For $n = 4$ it is the fastest strategy (about 23 s against 36 s), and
+    computed by MathicGB.  For $n = 4$ it is the fastest strategy (about 25 s against 38 s), and
     the one that finishes for $n = 5$; {\tt "Sparse"}: the paper's speed-up
     with the normal form $A'_i = M_iA_iN$, eliminating $X$ and $Y$ together; {\tt "Eliminate"}:
     the paper's Listing 1 with the cameras as given
