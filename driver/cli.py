@@ -23,6 +23,10 @@ def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
     p.add_argument("--profile", choices=sorted(PROFILES), default="quick",
                    help="quick (default; reduced repetition counts) or full (the papers' counts)")
     p.add_argument("--store", default=str(DEFAULT_STORE), help=f"results store (default: {DEFAULT_STORE})")
+    p.add_argument("--only", action="append", default=[], metavar="FIELD=VALUE[,VALUE...]",
+                   help="only the jobs whose spec has these values (repeatable; all must match), e.g. "
+                        "--paper rm --profile full --only kind=rm --only n=5: the n = 5 eliminations "
+                        "alone; their reports go to a folder of their own under tables/reproduced/")
     if with_exec:
         p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="Dask scheduler address (tcp://host:port); default: a local process pool")
@@ -33,6 +37,17 @@ def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
         p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
+def _out_dir(args: argparse.Namespace) -> Path:
+    """--out, else tables/reproduced/ (a selection: a folder of its own there, so that its mostly
+    "not computed" pages never replace the whole profile's)."""
+    from .reproduce import paper_jobs, selection_slug
+    if args.out is not None:
+        return Path(args.out)
+    paper_jobs(args.paper, args.profile, tuple(args.only))  # a bad --only is an error first
+    base = REPO_ROOT / "tables" / "reproduced"
+    return base / f"{args.paper}-{args.profile}_{selection_slug(tuple(args.only))}" if args.only else base
+
+
 def _exec_kwargs(args: argparse.Namespace) -> dict:
     if args.workers is not None and args.workers < 1:
         raise DriverError(f"--workers must be at least 1, got {args.workers}")
@@ -40,7 +55,7 @@ def _exec_kwargs(args: argparse.Namespace) -> dict:
         raise DriverError(f"--batch-size must be at least 1, got {args.batch_size}")
     return dict(store_path=Path(args.store), scheduler=args.scheduler, workers=args.workers,
                 batch_size=args.batch_size, timeout=args.timeout, memory_mb=args.memory_mb,
-                progress=not args.no_progress)
+                progress=not args.no_progress, only=tuple(args.only))
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -51,8 +66,10 @@ def _run(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     from .reproduce import report
-    summary = report(args.paper, args.profile, Path(args.out), " ".join(sys.argv), store_path=Path(args.store))
-    print(f"wrote {args.out}: {sum(c['✓'] for c in summary.values())} ✓, "
+    out = _out_dir(args)
+    summary = report(args.paper, args.profile, out, " ".join(sys.argv), store_path=Path(args.store),
+                     only=tuple(args.only))
+    print(f"wrote {out}: {sum(c['✓'] for c in summary.values())} ✓, "
           f"{sum(c['✗'] for c in summary.values())} ✗")
     return 0
 
@@ -61,8 +78,9 @@ def _reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
     kw = _exec_kwargs(args)
     timeout = kw.pop("timeout")
-    summary = reproduce(args.paper, args.profile, Path(args.out), timeout, " ".join(sys.argv), **kw)
-    print(f"wrote {args.out}: {sum(c['✓'] for c in summary.values())} ✓, "
+    out = _out_dir(args)
+    summary = reproduce(args.paper, args.profile, out, timeout, " ".join(sys.argv), **kw)
+    print(f"wrote {out}: {sum(c['✓'] for c in summary.values())} ✓, "
           f"{sum(c['✗'] for c in summary.values())} ✗")
     return 0
 
@@ -87,12 +105,14 @@ def _status(args: argparse.Namespace) -> int:
 
 
 def _retry(args: argparse.Namespace) -> int:
-    from .reproduce import run, sweep_name
-    from .store import Store
+    from .reproduce import paper_jobs, run, sweep_name
+    from .store import Store, spec_hash
     if not Path(args.store).exists():
         raise DriverError(f"no results store at {args.store}")
+    only = tuple(args.only)
+    hashes = [spec_hash(s) for s in paper_jobs(args.paper, args.profile, only)] if only else None
     with Store(args.store) as store:
-        n = store.reset_failed(sweep_name(args.paper, args.profile))
+        n = store.reset_failed(sweep_name(args.paper, args.profile), hashes)
     print(f"retrying {n} failed job(s) of {sweep_name(args.paper, args.profile)}")
     stats = run(args.paper, args.profile, **_exec_kwargs(args))
     return 0 if stats.failed == 0 else 3
@@ -144,14 +164,14 @@ def build_parser() -> argparse.ArgumentParser:
     rp = sub.add_parser("report", help="compare the store with tables/paper/ and write tables/reproduced/",
                         description="Write the Markdown reports from the results in the store (no computing).")
     _sweep_args(rp, with_exec=False)
-    rp.add_argument("--out", default=out_default, help="output folder")
+    rp.add_argument("--out", default=None, help=f"output folder (default: {out_default})")
     rp.set_defaults(func=_report)
 
     rr = sub.add_parser("reproduce", help="run, then report",
                         description="Recompute every table of a paper (resuming from the store), compare "
                                     "cell by cell with tables/paper/, write Markdown reports.")
     _sweep_args(rr)
-    rr.add_argument("--out", default=out_default, help="output folder")
+    rr.add_argument("--out", default=None, help=f"output folder (default: {out_default})")
     rr.set_defaults(func=_reproduce)
 
     st = sub.add_parser("status", help="what the store holds, and the failed jobs",

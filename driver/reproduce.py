@@ -261,9 +261,54 @@ def fel_jobs(profile: str) -> list[dict[str, Any]]:
             for sc in cfg["scenarios"] for seed in range(1, cfg["jobs"] + 1)]
 
 
-def paper_jobs(paper: str, profile: str) -> list[dict[str, Any]]:
+def paper_jobs(paper: str, profile: str, only: tuple[str, ...] = ()) -> list[dict[str, Any]]:
+    """The jobs of a paper's sweep, restricted by ``only`` (see :func:`select_jobs`)."""
     get_paper(paper)
-    return {"rm": rm_jobs, "dv": dv_jobs, "fel": fel_jobs}[paper](profile)
+    specs = {"rm": rm_jobs, "dv": dv_jobs, "fel": fel_jobs}[paper](profile)
+    return select_jobs(specs, only, sweep_name(paper, profile))
+
+
+def parse_only(only: tuple[str, ...]) -> dict[str, set[str]]:
+    """``("kind=rm", "n=5", "seed=1,2")`` -> ``{"kind": {"rm"}, "n": {"5"}, "seed": {"1", "2"}}``."""
+    sel: dict[str, set[str]] = {}
+    for item in only:
+        key, eq, values = item.partition("=")
+        key = key.strip()
+        vals = {v.strip() for v in values.split(",") if v.strip()}
+        if not eq or not key or not vals:
+            raise DriverError(f"--only {item!r}: expected FIELD=VALUE[,VALUE...], e.g. --only n=5 --only seed=1,2")
+        sel.setdefault(key, set()).update(vals)
+    return sel
+
+
+def select_jobs(specs: list[dict[str, Any]], only: tuple[str, ...], sweep: str = "the sweep") -> list[dict[str, Any]]:
+    """The jobs whose top-level spec fields match every ``FIELD=VALUE[,VALUE...]`` of ``only``
+    (values compared as text, a comma separating alternatives): e.g. ``("kind=rm", "n=5")`` picks
+    the full profile's n = 5 eliminations, to run (and report) them alone.  The jobs keep their
+    specs, so a later run of the whole sweep finds them done in the store.  A field no job has,
+    or a selection that picks nothing, is an error that names the fields there are."""
+    sel = parse_only(only)
+    if not sel:
+        return specs
+    fields = sorted({k for s in specs for k, v in s.items() if not isinstance(v, (dict, list))})
+    unknown = sorted(set(sel) - set(fields))
+    if unknown:
+        raise DriverError(f"--only: no job of {sweep} has the field(s) {', '.join(unknown)}; "
+                          f"its fields are {', '.join(fields)}")
+
+    def text(v: Any) -> str:
+        return json.dumps(v) if isinstance(v, bool) else str(v)
+
+    chosen = [s for s in specs if all(k in s and text(s[k]) in vals for k, vals in sel.items())]
+    if not chosen:
+        raise DriverError(f"--only {' '.join(only)} selects none of the {len(specs)} jobs of {sweep}")
+    return chosen
+
+
+def selection_slug(only: tuple[str, ...]) -> str:
+    """A folder name for a selection's reports: ``("kind=rm", "n=5")`` -> ``"kind-rm_n-5"``."""
+    sel = parse_only(only)
+    return "_".join(f"{k}-{'+'.join(sorted(v))}" for k, v in sorted(sel.items()))
 
 
 def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dict[str, Any], list[int]]:
@@ -358,16 +403,18 @@ def recompute_command(paper: str, specs: list[dict[str, Any]]):
 
 def run(paper: str, profile_name: str, *, store_path: Path = DEFAULT_STORE, scheduler: str | None = None,
         workers: int | None = None, batch_size: int = 10, timeout: float = 3600.0,
-        memory_mb: int | None = None, progress: bool = True, log=print) -> SweepStats:
-    """Run (or resume) a paper's sweep into the store."""
-    specs = paper_jobs(paper, profile_name)
+        memory_mb: int | None = None, progress: bool = True, only: tuple[str, ...] = (),
+        log=print) -> SweepStats:
+    """Run (or resume) a paper's sweep into the store (only the jobs ``only`` selects, if given)."""
+    specs = paper_jobs(paper, profile_name, only)
     if paper != "fel":
         m2_executable()  # a missing M2 is a clear error before any job starts
     if any(s.get("options", {}).get("remark5_ugb") or s["kind"] == "dv_tropical" for s in specs):
         gfan_executable()  # likewise gfan, which Remark 5's jobs run
     name = sweep_name(paper, profile_name)
     with Store(store_path) as store, make_executor(scheduler, workers) as ex:
-        log(f"[{paper}] sweep {name}: {len(specs)} jobs, store {store_path}"
+        log(f"[{paper}] sweep {name}: {len(specs)} jobs" + (f" (--only {' '.join(only)})" if only else "")
+            + f", store {store_path}"
             + (f", Dask scheduler {scheduler}" if scheduler else ""))
         t0 = time.monotonic()
         stats = run_sweep(store, name, specs, ex, batch_size=batch_size, timeout=timeout,
@@ -377,21 +424,26 @@ def run(paper: str, profile_name: str, *, store_path: Path = DEFAULT_STORE, sche
 
 
 def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
-           store_path: Path = DEFAULT_STORE, log=print) -> dict[str, dict[str, int]]:
-    """Compare what the store holds for a paper's sweep with tables/paper/ and write the reports."""
+           store_path: Path = DEFAULT_STORE, only: tuple[str, ...] = (), log=print) -> dict[str, dict[str, int]]:
+    """Compare what the store holds for a paper's sweep with tables/paper/ and write the reports
+    (from the jobs ``only`` selects, if given: the other rows read "not computed")."""
     profile = get_profile(profile_name)
     script, tables = get_paper(paper)
-    specs = paper_jobs(paper, profile_name)
+    specs = paper_jobs(paper, profile_name, only)
     if not Path(store_path).exists():
         raise DriverError(f"no results store at {store_path}; run `avdriver run --paper {paper}` first")
+    selected = {canonical(s) for s in specs}
     with Store(store_path) as store:
         computed, seeds = assemble(paper, specs, store)
-        failed = [r for r in store.records(sweep_name(paper, profile_name)) if r.status != "done"]
+        failed = [r for r in store.records(sweep_name(paper, profile_name))
+                  if r.status != "done" and canonical(r.spec) in selected]
     out_dir.mkdir(parents=True, exist_ok=True)
     prov = provenance(profile.name, seeds, command)
     prov["m2_script" if script else "job"] = f"driver/m2/{script}" if script else "driver/feljobs.py"
     prov["store"] = str(store_path)
     prov["jobs"] = {"total": len(specs), "failed": len(failed)}
+    if only:
+        prov["only"] = list(only)
     if computed.get("m2_version"):
         prov["m2_version_of_results"] = computed["m2_version"]
     (out_dir / f"{paper}-computed.json").write_text(json.dumps({"provenance": prov, "computed": computed},
@@ -424,13 +476,14 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
 def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, command: str, *,
               store_path: Path = DEFAULT_STORE, scheduler: str | None = None, workers: int | None = None,
               batch_size: int = 10, memory_mb: int | None = None, progress: bool = True,
-              log=print) -> dict[str, dict[str, int]]:
+              only: tuple[str, ...] = (), log=print) -> dict[str, dict[str, int]]:
     """run + report."""
     get_paper(paper)
     get_profile(profile_name)
+    paper_jobs(paper, profile_name, only)  # a bad selection is an error before any job starts
     run(paper, profile_name, store_path=store_path, scheduler=scheduler, workers=workers,
-        batch_size=batch_size, timeout=timeout, memory_mb=memory_mb, progress=progress, log=log)
-    return report(paper, profile_name, out_dir, command, store_path=store_path, log=log)
+        batch_size=batch_size, timeout=timeout, memory_mb=memory_mb, progress=progress, only=only, log=log)
+    return report(paper, profile_name, out_dir, command, store_path=store_path, only=only, log=log)
 
 
 def median_bin(hist: dict[str, int]) -> str:
@@ -634,7 +687,8 @@ def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]],
             if line.startswith("| [") and "](" in line:
                 rows[line.split("]")[0][3:]] = line
     for stem, c in summary.items():
-        rows[stem] = f"| [{stem}]({stem}.md) | {c[OK]} | {c[BAD]} | {c[MISSING]} | {prov['profile']} | {prov['date']} |"
+        profile = prov["profile"] + (f" (--only {' '.join(prov['only'])})" if prov.get("only") else "")
+        rows[stem] = f"| [{stem}]({stem}.md) | {c[OK]} | {c[BAD]} | {c[MISSING]} | {profile} | {prov['date']} |"
     text = ["# Reproduced tables", "",
             "Written by `make reproduce-tables` (`avdriver reproduce`). Every number is computed by the",
             "packages; the papers' numbers in `tables/paper/` are only compared against. A ✗ is a",

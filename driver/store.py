@@ -134,14 +134,22 @@ class Store:
                  m2_version, code, attempts, time.time()))
         return h
 
-    def reset_failed(self, sweep: str | None = None) -> int:
-        """Forget failed and timed-out jobs so that the next run retries them."""
+    def reset_failed(self, sweep: str | None = None, hashes: Iterable[str] | None = None) -> int:
+        """Forget failed and timed-out jobs (of ``sweep``, and among ``hashes`` if given) so that
+        the next run retries them."""
+        where, args = "status != 'done'", []
+        if sweep is not None:
+            where, args = where + " AND sweep = ?", [sweep]
+        n = 0
         with self._db:
-            if sweep is None:
-                cur = self._db.execute("DELETE FROM jobs WHERE status != 'done'")
-            else:
-                cur = self._db.execute("DELETE FROM jobs WHERE status != 'done' AND sweep = ?", (sweep,))
-        return cur.rowcount
+            if hashes is None:
+                return self._db.execute(f"DELETE FROM jobs WHERE {where}", args).rowcount
+            hs = list(hashes)
+            for i in range(0, len(hs), 500):
+                chunk = hs[i:i + 500]
+                n += self._db.execute(f"DELETE FROM jobs WHERE {where} AND hash IN ({','.join('?' * len(chunk))})",
+                                      args + chunk).rowcount
+        return n
 
     # -- reading -----------------------------------------------------------------------------
     def done_hashes(self, hashes: Iterable[str], code: str | None = None) -> set[str]:

@@ -148,3 +148,17 @@ def test_missing_gfan_says_make_deps(monkeypatch, capsys, tmp_path):
     out = _m2_in(bindir, tmp_path, 'needsPackage("RigidMultiview", FileName => "' + str(REPO / "RigidMultiview.m2")
                  + '"); R = ZZ/101[a,b]; groebnerFanDegrees ideal(a*b)')
     assert out.returncode != 0 and "gfan not found; install it with `make deps`" in out.stderr, out.stderr
+
+
+@pytest.mark.parametrize("only, msg", [("nn=5", "no job of rm-full has the field(s) nn"),
+                                       ("n5", "expected FIELD=VALUE"),
+                                       ("seed=99999", "selects none of the")])
+def test_bad_only_selection_is_an_error_before_any_job(tmp_path, only, msg):
+    for sub in ("run", "reproduce", "report", "retry"):
+        store = tmp_path / f"{sub}.sqlite"
+        if sub in ("report", "retry"):
+            from driver.store import Store
+            Store(store).close()
+        out = run(sub, "--paper", "rm", "--profile", "full", "--only", only, "--store", str(store))
+        assert out.returncode == 1 and msg in out.stderr, (sub, out.stderr)
+        assert "Traceback" not in out.stderr

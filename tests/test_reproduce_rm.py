@@ -159,3 +159,53 @@ def test_rm_strategies_match_the_package():
     src = (Path(__file__).resolve().parent.parent / "RigidMultiview" / "rigid.m2").read_text()
     m2_list = re.search(r"^rigidStrategies = \{(.*)\}$", src, re.M).group(1)
     assert tuple(re.findall(r'"([^"]+)"', m2_list)) == RM_STRATEGIES
+
+
+def test_only_runs_and_reports_a_selection_of_the_full_profile(tmp_path):
+    """--only kind=rm --only n=5: the full profile's three n = 5 eliminations alone; the report of
+    the selection places their results in Table 2's n = 5 row, the other rows read "not computed",
+    and its README names the selection.  Results here are synthetic (the counts of a computed run
+    are asserted by the committed tables, not by this test)."""
+    import pytest
+    from driver.errors import DriverError
+    from driver.reproduce import paper_jobs, report, selection_slug
+
+    n5 = paper_jobs("rm", "full", ("kind=rm", "n=5"))
+    assert [(s["n"], s["seed"], s["options"]["strategy"]) for s in n5] == [(5, 1, "Triples"), (5, 2, "Triples"),
+                                                                             (5, 3, "Triples")]
+    assert paper_jobs("rm", "full", ("kind=rm", "n=5", "seed=2,3")) == n5[1:]
+    assert selection_slug(("n=5", "kind=rm")) == "kind-rm_n-5"
+    for bad, msg in [(("nn=5",), "no job of rm-full has the field"), (("n5",), "expected FIELD=VALUE"),
+                     (("n=",), "expected FIELD=VALUE"), (("kind=rm", "n=9"), "selects none of the")]:
+        with pytest.raises(DriverError, match=msg):
+            paper_jobs("rm", "full", bad)
+    by_degree = {"2": 20, "3": 20, "6": 100, "7": 1200, "8": 3600}
+    code = code_version()
+    with Store(tmp_path / "s.sqlite") as store:
+        for s in n5[:2]:
+            store.record("rm-full", s, "done", code=code,
+                         result={"by_total_degree": by_degree, "num_gens": 4940, "conjecture6": 4940})
+        store.record("rm-full", n5[2], "timeout", reason="timeout")
+        store.record("rm-full", {"kind": "rm", "n": 4, "seed": 7, "field": 32003}, "failed", reason="error")
+    out = tmp_path / "out"
+    summary = report("rm", "full", out, "test", store_path=tmp_path / "s.sqlite", only=("kind=rm", "n=5"),
+                     log=lambda *_: None)
+    page = (out / "rm-table2.md").read_text()
+    n5_row = next(line for line in page.splitlines() if line.startswith("| n = 5 (`n5`)"))
+    assert "4940 (2 seeds) ✓" in n5_row and "3600 (2 seeds) ✓" in n5_row
+    assert "| n = 4 (`n4`) | not computed" in page
+    assert summary["rm-table2"]["✓"] == 6
+    readme = (out / "README.md").read_text()
+    assert "full (--only kind=rm n=5)" in readme
+    # only the selection's failed job is listed, not the n = 4 one outside it
+    assert '"n":5' in readme and '"seed":3' in readme and '"n":4' not in readme
+
+
+def test_retry_with_only_resets_the_selected_failed_jobs(tmp_path):
+    from driver.store import spec_hash
+    a, b = ({"kind": "rm", "n": 5, "seed": s, "field": 32003} for s in (1, 2))
+    with Store(tmp_path / "s.sqlite") as store:
+        store.record("rm-full", a, "failed", reason="error")
+        store.record("rm-full", b, "timeout", reason="timeout")
+        assert store.reset_failed("rm-full", [spec_hash(b)]) == 1
+        assert store.get(a).status == "failed" and store.get(b) is None
