@@ -33,16 +33,56 @@ CODE_FILES = ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiv
               "driver/minimal.py", "driver/scenes.py", "driver/feljobs.py",
               "driver/interp.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json"]
 
+#: the files a job's result depends on, by its kind's group (the kind's name up to the first "_":
+#: "rm_class" is in "rm").  Each group is a part of CODE_FILES; a job's result is recorded with its
+#: group's hash, so that a change of the solver does not make the eliminations of the other paper
+#: stale (the bench scripts and the template's generator compute no stored result and are in no
+#: group; tests/test_aggregate.py checks that the groups cover every other file of CODE_FILES)
+CODE_GROUPS: dict[str, list[str]] = {
+    "dv": ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "driver/m2/dv_tables.m2",
+           "driver/m2/dv_sections.m2", "driver/m2/dv_tropical.m2"],
+    "rm": ["RigidMultiview.m2", "RigidMultiview/*.m2", "driver/m2/rm_tables.m2", "driver/m2/cameras.m2",
+           "driver/interp.py", "driver/modp.py", "driver/interpjobs.py"],
+    "fel": ["driver/minimal.py", "driver/scenes.py", "driver/feljobs.py", "driver/data/*.json"],
+    "probe": ["driver/m2/probe.m2"],
+}
 
-def code_version() -> str:
-    """A hash of the code that computes the results: the M2 packages and job scripts, and the
-    numpy solver with its template and scene generator."""
+
+def _hash(patterns: list[str]) -> str:
     import hashlib
     h = hashlib.sha256()
-    for pattern in CODE_FILES:
+    for pattern in patterns:
         for path in sorted(REPO_ROOT.glob(pattern)):
             h.update(path.relative_to(REPO_ROOT).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
     return h.hexdigest()[:16]
+
+
+def code_group(kind: str) -> str:
+    """The group of CODE_GROUPS that a job kind's results depend on."""
+    group = kind.split("_")[0]
+    if group not in CODE_GROUPS:
+        raise ValueError(f"job kind {kind!r} belongs to no code group; expected a name starting with "
+                         f"one of {', '.join(CODE_GROUPS)}")
+    return group
+
+
+def code_version(group: str | None = None) -> str:
+    """A hash of the code that computes the results: of every file of CODE_FILES (the M2
+    packages and job scripts, and the numpy solver with its template and scene generator), or of
+    one group's files (CODE_GROUPS)."""
+    if group is None:
+        return _hash(CODE_FILES)
+    if group not in CODE_GROUPS:
+        raise ValueError(f"unknown code group {group!r}; expected one of {', '.join(CODE_GROUPS)}")
+    return _hash(CODE_GROUPS[group])
+
+
+def current_codes() -> dict[str, frozenset[str]]:
+    """Per group, the code versions whose results count as current: the group's own hash, and
+    the hash of all CODE_FILES (which covers every group's files, so a result recorded with it by
+    the same files is current too; results of earlier drivers carry that one)."""
+    everything = code_version()
+    return {g: frozenset({code_version(g), everything}) for g in CODE_GROUPS}
 
 
 def provenance(profile: str, seeds: list[int], command: str) -> dict[str, Any]:

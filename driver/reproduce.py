@@ -15,7 +15,7 @@ from .interp import multidegrees, support_classes
 from .interpjobs import class_specs, grouped_class_specs, table2_row
 from .m2run import gfan_executable, m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
-from .provenance import code_version, provenance
+from .provenance import code_group, code_version, current_codes, provenance
 from .report import BAD, MISSING, OK, compare, write_table_report
 from .store import Store, canonical
 from .sweep import SweepStats, run_sweep
@@ -238,14 +238,14 @@ def write_tropical_fans(path: Path, specs: list[dict[str, Any]], store: Store, p
     """The fans of the dv_tropical jobs with a result of the current code, each with the job that
     recomputes it; models without one keep their earlier entry only if the file has it (it is
     never dropped silently: the entry says which code computed it)."""
-    code = code_version()
+    codes, code = current_codes()["dv"], code_version("dv")
     old = json.loads(path.read_text())["fans"] if path.exists() else {}
     fans: dict[str, Any] = {}
     for spec in specs:
         if spec["kind"] != "dv_tropical":
             continue
         rec = store.get(spec)
-        if rec is not None and rec.status == "done" and rec.code == code:
+        if rec is not None and rec.status == "done" and rec.code in codes:
             fans[spec["model"]] = {**{k: rec.result[k] for k in FAN_KEYS if k in rec.result},
                                    "code_version": code, "seed": spec["seed"],
                                    "recompute": f"python3 -m driver job '{canonical(spec)}'"}
@@ -314,22 +314,26 @@ def selection_slug(only: tuple[str, ...]) -> str:
 def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dict[str, Any], list[int]]:
     """The computed results of a sweep, from the store, in the layout the paper tables refer to.
     Jobs without a result of the current code are left out (their cells read "not computed")."""
-    code = code_version()  # only results of the code in this checkout count
+    # only results of the code in this checkout count: of the files the job's kind depends on
+    codes = current_codes()
+
+    def current(rec: Any, spec: dict[str, Any]) -> bool:
+        return rec is not None and rec.status == "done" and rec.code in codes[code_group(spec["kind"])]
     if paper == "dv":
         rec = store.get(specs[0])
-        computed = dict(rec.result) if rec and rec.status == "done" and rec.code == code else {}
+        computed = dict(rec.result) if current(rec, specs[0]) else {}
         where = dv_row_tables()
         for spec in specs[1:]:
             rec = store.get(spec)
-            if rec is not None and rec.status == "done" and rec.code == code and spec["kind"] == "dv_tropical":
+            if current(rec, spec) and spec["kind"] == "dv_tropical":
                 computed.setdefault("table4", {})[spec["model"]] = {
                     k: v for k, v in rec.result.items()
                     if k not in ("rays", "lineality_space", "maximal_cones", "cone_multiplicities")}
-            elif rec is not None and rec.status == "done" and rec.code == code and spec["kind"] == "dv_tropical_degree":
+            elif current(rec, spec) and spec["kind"] == "dv_tropical_degree":
                 computed.setdefault("tropical_degrees", {})[spec["descriptor"]] = rec.result["deg_Xu_tropical"]
-            elif rec is not None and rec.status == "done" and rec.code == code and spec["kind"] == "dv_theorem44":
+            elif current(rec, spec) and spec["kind"] == "dv_theorem44":
                 computed["theorem44"] = rec.result["examples"]
-            elif rec is not None and rec.status == "done" and rec.code == code:
+            elif current(rec, spec):
                 row = computed.setdefault(where[spec["descriptor"]], {}).setdefault(spec["descriptor"], {})
                 row.setdefault("deg_Xu_sections", {})[str(spec["seed"])] = rec.result["deg_Xu_section"]
         return computed, list(specs[0]["seeds"])
@@ -339,7 +343,7 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
         fel_seeds: set[int] = set()
         for spec in specs:
             rec = store.get(spec)
-            if rec is not None and rec.status == "done" and rec.code == code:
+            if current(rec, spec):
                 by.setdefault(spec["scenario"].replace("-", "_"), []).append(rec.result)
                 fel_seeds.add(spec["seed"])
         return {k: aggregate(v) for k, v in by.items()}, sorted(fel_seeds)
@@ -348,7 +352,7 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
     classes: dict[int, list[tuple[dict[str, Any], Any]]] = {}
     for spec in specs:
         rec = store.get(spec)
-        ok = rec is not None and rec.status == "done" and rec.code == code
+        ok = current(rec, spec)
         if spec["kind"] in ("rm_class", "rm_classes"):
             classes.setdefault(spec["seed"], []).append((spec, rec.result if ok else None))
         if not ok:
@@ -441,6 +445,9 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
     prov = provenance(profile.name, seeds, command)
     prov["m2_script" if script else "job"] = f"driver/m2/{script}" if script else "driver/feljobs.py"
     prov["store"] = str(store_path)
+    # the hash of the files this paper's jobs depend on (provenance.CODE_GROUPS; "code_version"
+    # above covers every file): a later change elsewhere leaves these results current
+    prov["code_version_of_jobs"] = code_version(paper)
     prov["jobs"] = {"total": len(specs), "failed": len(failed)}
     if only:
         prov["only"] = list(only)

@@ -5,9 +5,10 @@ once, in one transaction, when the job ends (done / failed / timeout), so a
 driver killed at any moment leaves only whole rows: re-running the sweep skips
 the finished jobs and runs the rest.  Failed jobs can be reset and retried.
 
-Each row also records the code version (a hash of the M2 packages and job scripts,
-see :func:`driver.provenance.code_version`): a result computed by other code does
-not count as done, and is replaced when the job runs again.
+Each row also records the code version (a hash of the files its job's kind depends on:
+the M2 package and job scripts of its paper, or the solver; see
+:data:`driver.provenance.CODE_GROUPS`): a result computed by other code does not count
+as done, and is replaced when the job runs again.
 """
 
 from __future__ import annotations
@@ -152,14 +153,16 @@ class Store:
         return n
 
     # -- reading -----------------------------------------------------------------------------
-    def done_hashes(self, hashes: Iterable[str], code: str | None = None) -> set[str]:
-        """The jobs among ``hashes`` that are done (by code version ``code``, if given)."""
+    def done_hashes(self, hashes: Iterable[str], code: str | Iterable[str] | None = None) -> set[str]:
+        """The jobs among ``hashes`` that are done (by code version ``code``, or by one of the
+        versions ``code`` lists, if given)."""
+        codes = None if code is None else ({code} if isinstance(code, str) else set(code))
         hs = list(hashes)
         found: set[str] = set()
         for i in range(0, len(hs), 500):
             chunk = hs[i:i + 500]
             q = f"SELECT hash, code FROM jobs WHERE status='done' AND hash IN ({','.join('?' * len(chunk))})"
-            found.update(r[0] for r in self._db.execute(q, chunk) if code is None or r[1] == code)
+            found.update(r[0] for r in self._db.execute(q, chunk) if codes is None or r[1] in codes)
         return found
 
     def get(self, spec: dict[str, Any]) -> JobRecord | None:

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .jobs import make_batches, outcome, run_batch, validate
-from .provenance import code_version
+from .provenance import code_group, code_version, current_codes
 from .store import Store, spec_hash
 
 
@@ -35,8 +35,12 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
     for s in specs:
         validate(s)
     unique = {spec_hash(s): s for s in specs}
-    code = code_version()  # results of other code do not count as done
-    done = store.done_hashes(unique, code)
+    # results of other code do not count as done: per kind, of the files its group depends on
+    # (provenance.CODE_GROUPS); a result is recorded with its group's code version
+    codes = current_codes()
+    groups = {h: code_group(s["kind"]) for h, s in unique.items()}
+    code = {g: code_version(g) for g in set(groups.values())}
+    done = set().union(*(store.done_hashes([h for h in unique if groups[h] == g], codes[g]) for g in code))
     pending = [s for h, s in unique.items() if h not in done]
     stats = SweepStats(total=len(unique), skipped=len(done))
     batches = make_batches(pending, batch_size)
@@ -46,7 +50,8 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
     def record(outcomes: list[dict[str, Any]]) -> None:
         for o in outcomes:
             store.record(sweep, o["spec"], o["status"], result=o["result"], reason=o["reason"],
-                         error=o["error"], seconds=o["seconds"], m2_version=o["m2_version"], code=code)
+                         error=o["error"], seconds=o["seconds"], m2_version=o["m2_version"],
+                         code=code[code_group(o["spec"]["kind"])])
             if o["status"] == "done":
                 stats.done += 1
             else:

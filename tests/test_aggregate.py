@@ -8,7 +8,7 @@ from driver.store import Store, spec_hash
 
 def test_deviating_seed_is_reported_with_its_command(tmp_path, monkeypatch):
     specs = [{"kind": "rm", "n": 2, "seed": s, "field": 32003} for s in (1, 2, 3)]
-    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile: specs)
+    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): specs)
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         for s in specs:
@@ -26,7 +26,7 @@ def test_deviating_seed_is_reported_with_its_command(tmp_path, monkeypatch):
 
 def test_failed_jobs_are_listed_and_read_not_computed(tmp_path, monkeypatch):
     specs = [{"kind": "rm", "n": 2, "seed": 1, "field": 32003}]
-    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile: specs)
+    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): specs)
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         st.record("rm-quick", specs[0], "timeout", reason="timeout", error="slow")
@@ -39,7 +39,7 @@ def test_failed_jobs_are_listed_and_read_not_computed(tmp_path, monkeypatch):
 
 def test_results_of_other_code_do_not_count(tmp_path, monkeypatch):
     specs = [{"kind": "rm", "n": 2, "seed": 1, "field": 32003}]
-    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile: specs)
+    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): specs)
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code="older")
@@ -49,3 +49,58 @@ def test_results_of_other_code_do_not_count(tmp_path, monkeypatch):
         assert st.get(specs[0]).code == code_version()
     rp.report("rm", "quick", tmp_path / "out", "test", store_path=store, log=lambda *a: None)
     assert "| 11 | 11 | ✓ |" in (tmp_path / "out" / "rm-results.md").read_text()
+
+
+def test_a_change_of_one_papers_code_leaves_the_others_results_current(tmp_path, monkeypatch):
+    """Results are recorded with the code version of their kind's group (provenance.CODE_GROUPS):
+    a change of the solver's files (group "fel") leaves an rm result current, a change of the
+    rm files does not; a result recorded with the hash of all files (earlier drivers) counts while
+    no file changed."""
+    import shutil
+
+    from driver import provenance as pv
+    from driver.jobs import KINDS
+    from driver.sweep import run_sweep
+
+    # every job kind has a group, and the groups cover every file of CODE_FILES except the bench
+    # scripts and the template's generator (which compute no stored result)
+    assert {pv.code_group(k) for k in KINDS} == set(pv.CODE_GROUPS)
+    root = pv.REPO_ROOT
+    files = lambda pats: {p for pat in pats for p in root.glob(pat)}  # noqa: E731
+    grouped = set().union(*(files(g) for g in pv.CODE_GROUPS.values()))
+    assert grouped <= files(pv.CODE_FILES)
+    assert {p.relative_to(root).as_posix() for p in files(pv.CODE_FILES) - grouped} == \
+        {"driver/m2/dv_bench.m2", "driver/m2/rm_bench.m2", "driver/m2/solver_template.m2"}
+    import pytest
+    with pytest.raises(ValueError, match="belongs to no code group"):
+        pv.code_group("xyz_job")
+
+    # a copy of the code files in a temporary root: change one group's file and look
+    fake = tmp_path / "repo"
+    for p in files(pv.CODE_FILES):
+        q = fake / p.relative_to(root)
+        q.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(p, q)
+    monkeypatch.setattr(pv, "REPO_ROOT", fake)
+    rm_spec = {"kind": "rm", "n": 2, "seed": 1, "field": 32003}
+    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): [rm_spec])
+    store = tmp_path / "s.sqlite"
+    with Store(store) as st:
+        st.record("rm-quick", rm_spec, "done", result={"num_gens": 11, "conjecture6": 11},
+                  code=pv.code_version("rm"))
+        before_all = pv.code_version()
+        (fake / "driver" / "minimal.py").write_text("# the solver changed\n")
+        assert pv.code_version() != before_all and pv.code_version("rm") in pv.current_codes()["rm"]
+        assert st.done_hashes([spec_hash(rm_spec)], pv.current_codes()["rm"]) == {spec_hash(rm_spec)}
+        computed, _ = rp.assemble("rm", [rm_spec], st)
+        assert computed["n2"]["1"]["num_gens"] == 11
+        # a sweep skips it
+        stats = run_sweep(st, "rm-quick", [rm_spec], executor=None, progress=False)
+        assert (stats.total, stats.skipped) == (1, 1)
+        # an rm file changed: the result is stale
+        (fake / "RigidMultiview.m2").write_text("-- changed\n")
+        computed, _ = rp.assemble("rm", [rm_spec], st)
+        assert "n2" not in computed
+        # the hash of all files, as earlier drivers recorded it, counts while nothing changes
+        st.record("rm-quick", rm_spec, "done", result={"num_gens": 11, "conjecture6": 11}, code=pv.code_version())
+        assert rp.assemble("rm", [rm_spec], st)[0]["n2"]["1"]["num_gens"] == 11

@@ -81,7 +81,7 @@ def test_tropical_fans_file(tmp_path):
         write_tropical_fans(path, specs, store, {"command": "make reproduce-tables"})
     out = json.loads(path.read_text())
     assert out["provenance"] == {"command": "make reproduce-tables"} and out["fans"]["E"] == {"old": True}
-    assert out["fans"]["F"]["maximal_cones"] == [[0]] and out["fans"]["F"]["code_version"] == code_version()
+    assert out["fans"]["F"]["maximal_cones"] == [[0]] and out["fans"]["F"]["code_version"] == code_version("dv")
     assert out["fans"]["F"]["recompute"] == \
         "python3 -m driver job '{\"kind\":\"dv_tropical\",\"model\":\"F\",\"seed\":0,\"symmetry\":true}'"
 
