@@ -18,7 +18,7 @@ from .paperdata import PAPER_DIR, load_notes, load_table
 from .provenance import code_group, code_version, current_codes, provenance
 from .report import BAD, MISSING, OK, compare, write_table_report
 from .store import Store, canonical
-from .sweep import SweepStats, run_sweep
+from .sweep import SweepStats, restamp_current, run_sweep
 
 
 @dataclass(frozen=True)
@@ -438,6 +438,7 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
         raise DriverError(f"no results store at {store_path}; run `avdriver run --paper {paper}` first")
     selected = {canonical(s) for s in specs}
     with Store(store_path) as store:
+        restamp_current(store)
         computed, seeds = assemble(paper, specs, store)
         failed = [r for r in store.records(sweep_name(paper, profile_name))
                   if r.status != "done" and canonical(r.spec) in selected]

@@ -29,6 +29,20 @@ class SweepStats:
                 f"{self.failed} failed")
 
 
+def restamp_current(store: Store) -> int:
+    """Rows recorded with the hash of all code files (the drivers before CODE_GROUPS) that equals
+    this checkout's get their group's hash, which the same files give: from then on a change of
+    another group's files leaves them current.  (Rows of other hashes are left as they are.)"""
+    groups = {g: code_version(g) for g in current_codes()}
+
+    def new_of_kind(kind: str) -> str | None:
+        try:
+            return groups[code_group(kind)]
+        except ValueError:
+            return None
+    return store.restamp(code_version(), new_of_kind)
+
+
 def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: Executor, *,
               batch_size: int = 10, timeout: float = 3600.0, memory_mb: int | None = None,
               progress: bool = True, label: str | None = None) -> SweepStats:
@@ -37,6 +51,7 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
     unique = {spec_hash(s): s for s in specs}
     # results of other code do not count as done: per kind, of the files its group depends on
     # (provenance.CODE_GROUPS); a result is recorded with its group's code version
+    restamp_current(store)
     codes = current_codes()
     groups = {h: code_group(s["kind"]) for h, s in unique.items()}
     code = {g: code_version(g) for g in set(groups.values())}

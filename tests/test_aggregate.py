@@ -101,6 +101,15 @@ def test_a_change_of_one_papers_code_leaves_the_others_results_current(tmp_path,
         (fake / "RigidMultiview.m2").write_text("-- changed\n")
         computed, _ = rp.assemble("rm", [rm_spec], st)
         assert "n2" not in computed
-        # the hash of all files, as earlier drivers recorded it, counts while nothing changes
+        # the hash of all files, as earlier drivers recorded it, counts while nothing changes, and
+        # is restamped with the group's hash by the next sweep or report (restamp_current), after
+        # which a change of the solver leaves it current
+        from driver.sweep import restamp_current
         st.record("rm-quick", rm_spec, "done", result={"num_gens": 11, "conjecture6": 11}, code=pv.code_version())
+        other = {"kind": "rm", "n": 2, "seed": 2, "field": 32003}
+        st.record("rm-quick", other, "done", result={"num_gens": 11, "conjecture6": 11}, code="older")
         assert rp.assemble("rm", [rm_spec], st)[0]["n2"]["1"]["num_gens"] == 11
+        assert restamp_current(st) == 1
+        assert st.get(rm_spec).code == pv.code_version("rm") and st.get(other).code == "older"
+        (fake / "driver" / "minimal.py").write_text("# the solver changed again\n")
+        assert rp.assemble("rm", [rm_spec, other], st)[0]["n2"] == {"1": {"num_gens": 11, "conjecture6": 11}}
