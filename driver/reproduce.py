@@ -705,6 +705,10 @@ def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]],
     text += [rows[k] for k in sorted(rows)]
     text += ["", f"Last run ({paper}): commit `{prov['git_commit']}`, Macaulay2 {prov['m2_version']}, "
              f"{prov['gfan_version']}, seeds {prov['seeds']}. Each table page has its own provenance.", ""]
+    parts = sorted(d.name for d in out_dir.iterdir() if d.is_dir() and (d / "README.md").exists())
+    if parts:
+        text += ["Reports of parts of a profile (`avdriver reproduce --only ...`), each in a folder of its own:", ""]
+        text += [f"- [{d}]({d}/README.md)" for d in parts] + [""]
     if failed:
         text += [f"Jobs of the {paper} sweep that failed ({len(failed)}; their cells read \"not computed\"; "
                  "`avdriver status` lists them, `avdriver retry` reruns them):", ""]

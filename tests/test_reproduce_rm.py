@@ -199,6 +199,9 @@ def test_only_runs_and_reports_a_selection_of_the_full_profile(tmp_path):
     assert "full (--only kind=rm n=5)" in readme
     # only the selection's failed job is listed, not the n = 4 one outside it
     assert '"n":5' in readme and '"seed":3' in readme and '"n":4' not in readme
+    # the report of the whole profile links the selection's folder
+    report("rm", "full", tmp_path, "test", store_path=tmp_path / "s.sqlite", log=lambda *_: None)
+    assert "- [out](out/README.md)" in (tmp_path / "README.md").read_text()
 
 
 def test_retry_with_only_resets_the_selected_failed_jobs(tmp_path):
