@@ -320,10 +320,15 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
     def current(rec: Any, spec: dict[str, Any]) -> bool:
         return rec is not None and rec.status == "done" and rec.code in codes[code_group(spec["kind"])]
     if paper == "dv":
-        rec = store.get(specs[0])
-        computed = dict(rec.result) if current(rec, specs[0]) else {}
+        # the one job of kind "dv" (every table row) and the per-row jobs; a selection (--only)
+        # may leave out either
+        main = next((s for s in specs if s["kind"] == "dv"), None)
+        rec = store.get(main) if main is not None else None
+        computed = dict(rec.result) if main is not None and current(rec, main) else {}
         where = dv_row_tables()
-        for spec in specs[1:]:
+        for spec in specs:
+            if spec is main:
+                continue
             rec = store.get(spec)
             if current(rec, spec) and spec["kind"] == "dv_tropical":
                 computed.setdefault("table4", {})[spec["model"]] = {
@@ -336,7 +341,7 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
             elif current(rec, spec):
                 row = computed.setdefault(where[spec["descriptor"]], {}).setdefault(spec["descriptor"], {})
                 row.setdefault("deg_Xu_sections", {})[str(spec["seed"])] = rec.result["deg_Xu_section"]
-        return computed, list(specs[0]["seeds"])
+        return computed, (list(main["seeds"]) if main is not None else sorted({s["seed"] for s in specs if "seed" in s}))
     if paper == "fel":
         from .feljobs import aggregate
         by: dict[str, list[dict[str, Any]]] = {}

@@ -120,3 +120,19 @@ def test_tropical_jobs_run_and_land_in_table4(tmp_path):
     assert verdicts["Table 4/G'/f_vector"].status == BAD and verdicts["Table 4/G'/f_vector"].note == "DV-T4-swap"
     assert recompute_command("dv", specs + [gp])("table4/G'/f_vector") == \
         "python3 -m driver job '{\"kind\":\"dv_tropical\",\"model\":\"G'\",\"seed\":0,\"symmetry\":true}'"
+
+
+def test_reports_of_a_selection_without_the_main_job(tmp_path):
+    """--only may leave out the one "dv" job (every table row) or pick only it; the report then
+    reads "not computed" where nothing was selected, never a KeyError."""
+    from driver.reproduce import paper_jobs, report
+
+    Store(tmp_path / "s.sqlite").close()
+    for paper, only in [("dv", ("kind=dv_tropical",)), ("dv", ("kind=dv",)), ("fel", ("seed=1",)),
+                        ("rm", ("kind=rm_section4",))]:
+        assert paper_jobs(paper, "quick", only)
+        out = tmp_path / "-".join((paper,) + only)
+        summary = report(paper, "quick", out, "test", store_path=tmp_path / "s.sqlite", only=only,
+                         log=lambda *_: None)
+        assert summary and all(c["✓"] == 0 for c in summary.values())
+        assert "--only" in (out / "README.md").read_text()
