@@ -40,10 +40,9 @@ def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
 def _out_dir(args: argparse.Namespace) -> Path:
     """--out, else tables/reproduced/ (a selection: a folder of its own there, so that its mostly
     "not computed" pages never replace the whole profile's)."""
-    from .reproduce import paper_jobs, selection_slug
+    from .reproduce import selection_slug
     if args.out is not None:
         return Path(args.out)
-    paper_jobs(args.paper, args.profile, tuple(args.only))  # a bad --only is an error first
     base = REPO_ROOT / "tables" / "reproduced"
     return base / f"{args.paper}-{args.profile}_{selection_slug(tuple(args.only))}" if args.only else base
 

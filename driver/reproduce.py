@@ -493,7 +493,6 @@ def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, comm
     """run + report."""
     get_paper(paper)
     get_profile(profile_name)
-    paper_jobs(paper, profile_name, only)  # a bad selection is an error before any job starts
     run(paper, profile_name, store_path=store_path, scheduler=scheduler, workers=workers,
         batch_size=batch_size, timeout=timeout, memory_mb=memory_mb, progress=progress, only=only, log=log)
     return report(paper, profile_name, out_dir, command, store_path=store_path, only=only, log=log)

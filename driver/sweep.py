@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .jobs import make_batches, outcome, run_batch, validate
-from .provenance import code_group, code_version, current_codes
+from .provenance import CODE_GROUPS, code_group, code_version, current_codes
 from .store import Store, spec_hash
 
 
@@ -33,7 +33,7 @@ def restamp_current(store: Store) -> int:
     """Rows recorded with the hash of all code files (the drivers before CODE_GROUPS) that equals
     this checkout's get their group's hash, which the same files give: from then on a change of
     another group's files leaves them current.  (Rows of other hashes are left as they are.)"""
-    groups = {g: code_version(g) for g in current_codes()}
+    groups = {g: code_version(g) for g in CODE_GROUPS}
 
     def new_of_kind(kind: str) -> str | None:
         try:
