@@ -158,14 +158,16 @@ def bench_driver(log=print, seeds: int = 4) -> dict:
     return out
 
 
-def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int = 40000) -> dict:
-    """The f+E+λ solver: µs per instance (batched, in the solver's chunks) in one chart and with
-    the retries in further charts, against numpy's batched solve of a 103x103 system with 23
-    right-hand sides plus eig of a 23x23 matrix measured in the same run (the faster of one
-    batch and chunks of the solver's size); the accuracy on Section 5.2's noise-free scenes
-    (median log10 relative error of λ and f, best real root; instances without a root within
-    1e-6; instances left unstable); and the scenes per second of a fel sweep on 2 cores (local
-    pool), with the time that makes for a 500,000-scene scenario.  Run with one BLAS thread
+def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int = 40000, rounds: int = 3) -> dict:
+    """The f+E+λ solver: µs per instance (batched) in one chart, for the compiled kernel ("c") and
+    the numpy code, against numpy's batched solve of a 103x103 system with 23 right-hand sides plus
+    eig of a 23x23 matrix (in chunks of the solver's size) measured in the same run: the three are
+    timed in turns on blocks of 250 instances, ``rounds`` times over the batch, so that a machine
+    whose speed drifts slows all three alike.  Then the full solver (retries in further charts,
+    real-root extraction), its accuracy on Section 5.2's noise-free scenes (median log10
+    relative error of λ and f, best real root; instances without a root within 1e-6; instances
+    left unstable), and the scenes per second of a fel sweep on 2 cores (local pool), with the
+    time that makes for a 500,000-scene scenario.  Run with one BLAS thread
     (OPENBLAS_NUM_THREADS=1) for per-core figures."""
     import tempfile
     import time
@@ -174,42 +176,58 @@ def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int 
     import numpy as np
 
     from .executors import make_executor
-    from .minimal import CHUNK, _solve_some, solve_batch
+    from .minimal import CHUNK, _kernel, _solve_some, solve_batch
     from .scenes import paper_scenes
     from .store import Store
     from .sweep import run_sweep
 
     xf, xd, truth = paper_scenes(batch, seed)
-    _solve_some(xf[:4], xd[:4], None, None)
-    t0 = time.perf_counter()
-    _solve_some(xf, xd, None, None)
-    t_core = (time.perf_counter() - t0) / batch
+    rng = np.random.default_rng(0)
+    A = rng.normal(size=(batch, 103, 103)); B = rng.normal(size=(batch, 103, 23)); M = rng.normal(size=(batch, 23, 23))
+
+    def baseline(sl: slice) -> None:
+        for i in range(sl.start, sl.stop, CHUNK):
+            np.linalg.solve(A[i:min(i + CHUNK, sl.stop)], B[i:min(i + CHUNK, sl.stop)])
+            np.linalg.eig(M[i:min(i + CHUNK, sl.stop)])
+    backends = ["c", "numpy"] if _kernel("auto") is not None else ["numpy"]
+    if backends == ["numpy"]:
+        log("[solver] the C kernel cannot be built here (no C compiler or numpy's LAPACK not found): numpy only")
+    runs = {"baseline": baseline}
+    for b in backends:
+        runs[b] = lambda sl, b=b: _solve_some(xf[sl], xd[sl], None, None, backend=b)
+    for f in runs.values():
+        f(slice(0, 8))
+    total = dict.fromkeys(runs, 0.0)
+    for _ in range(rounds):
+        for i in range(0, batch, 250):
+            sl = slice(i, min(i + 250, batch))
+            for name, f in runs.items():
+                t0 = time.perf_counter()
+                f(sl)
+                total[name] += time.perf_counter() - t0
+    us = {name: t / (rounds * batch) * 1e6 for name, t in total.items()}
+    t_base = us["baseline"]
     t0 = time.perf_counter()
     full = solve_batch(xf, xd)
     t_full = (time.perf_counter() - t0) / batch
-    rng = np.random.default_rng(0)
-    A = rng.normal(size=(batch, 103, 103)); B = rng.normal(size=(batch, 103, 23)); M = rng.normal(size=(batch, 23, 23))
-    bases = []
-    for step in (batch, CHUNK):
-        t0 = time.perf_counter()
-        for i in range(0, batch, step):
-            np.linalg.solve(A[i:i + step], B[i:i + step])
-            np.linalg.eig(M[i:i + step])
-        bases.append((time.perf_counter() - t0) / batch)
-    t_base = min(bases)
     lam_err = np.array([min((abs(q["lam"] - l) / abs(l) for q in sols), default=np.inf)
                         for sols, l in zip(full["solutions"], truth["lam"])])
     f_err = np.array([min((abs(q["f"] - f) / f for q in sols if np.isfinite(q["f"])), default=np.inf)
                       for sols, f in zip(full["solutions"], truth["f"])])
     with np.errstate(divide="ignore"):
         med_lam, med_f = float(np.median(np.log10(lam_err))), float(np.median(np.log10(f_err)))
-    res = {"us_solver_one_chart": t_core * 1e6, "us_solver_full": t_full * 1e6, "us_baseline": t_base * 1e6,
-           "ratio": t_core / t_base, "median_log10_err_lam": med_lam, "median_log10_err_f": med_f,
+    main = backends[0]
+    res = {"backend": main, "us_solver_one_chart": us[main], "us_solver_full": t_full * 1e6, "us_baseline": t_base,
+           "ratio": us[main] / t_base, "median_log10_err_lam": med_lam, "median_log10_err_f": med_f,
            "failed": int(full["failed"].sum()), "unstable": float(np.mean(full["unstable"])),
            "no_close_root": float(np.mean(lam_err > 1e-6))}
-    log(f"[solver] {batch} instances: {res['us_solver_one_chart']:.0f} µs per instance in one chart, "
-        f"{res['us_solver_full']:.0f} µs with the retries in other charts and real-root extraction; "
-        f"baseline solve 103x103 + eig 23x23 {res['us_baseline']:.0f} µs; ratio {res['ratio']:.2f}")
+    for b in backends:
+        res[f"us_one_chart_{b}"], res[f"ratio_{b}"] = us[b], us[b] / t_base
+    log(f"[solver] {batch} instances, one chart, µs per instance: "
+        + ", ".join(f"{b} {us[b]:.0f} (ratio {us[b] / t_base:.2f})" for b in backends)
+        + f"; baseline solve 103x103 (23 right-hand sides) + eig 23x23 {t_base:.0f}")
+    log(f"[solver] with the retries in other charts and real-root extraction ({main}): "
+        f"{res['us_solver_full']:.0f} µs per instance")
     log(f"[solver] median log10 relative error of λ {med_lam:.2f}, of f {med_f:.2f}; instances without a "
         f"root within 1e-6: {100 * res['no_close_root']:.2f}%; unstable after all charts "
         f"{100 * res['unstable']:.2f}%; flagged {res['failed']}")

@@ -4,7 +4,9 @@ A job ``{"kind": "fel", "scenario": "noise-free", "seed": s, "count": n}`` solve
 from seed s and returns histograms: the number of real solutions on G''_[v] (Tables 5, 7, 9)
 and of positive real focal lengths from (27) (Tables 6, 8, 10), with the accuracy of the root
 closest to the ground truth.  Scenarios: "noise-free" (Tables 5, 6), "noise" (σ = 2 px,
-Tables 7, 8) and "sideways" (close-to-sideways motion, noise-free, Tables 9, 10).
+Tables 7, 8) and "sideways" (close-to-sideways motion, noise-free, Tables 9, 10).  An optional
+``"backend"`` ("auto", "c" or "numpy", see driver.minimal.BACKENDS) chooses the solver's code;
+the result records the one that ran (``backend``), and the aggregate the set of them.
 """
 
 from __future__ import annotations
@@ -19,9 +21,12 @@ SCENARIOS = ("noise-free", "noise", "sideways")
 
 
 def run_fel_job(spec: dict[str, Any]) -> dict[str, Any]:
-    from .minimal import solve_batch
+    from .minimal import BACKENDS, solve_batch
     from .scenes import noisy_scenes, paper_scenes
     scenario, seed, count = spec["scenario"], spec["seed"], spec["count"]
+    backend = spec.get("backend", "auto")
+    if backend not in BACKENDS:
+        raise DriverError(f"fel job: unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
     if scenario not in SCENARIOS:
         raise DriverError(f"fel job: unknown or not yet implemented scenario {scenario!r}; "
                           f"expected one of {', '.join(SCENARIOS)}")
@@ -31,23 +36,24 @@ def run_fel_job(spec: dict[str, Any]) -> dict[str, Any]:
         xf, xd, truth = noisy_scenes(count, seed)
     else:
         xf, xd, truth = paper_scenes(count, seed, "sideways" if scenario == "sideways" else "general")
-    out = solve_batch(xf, xd)
-    real = [len(s) for s in out["solutions"]]
-    pos = [sum(1 for q in s if np.isfinite(q["f"])) for s in out["solutions"]]
-    lam_err, f_err = [], []
-    for sols, lam, f in zip(out["solutions"], truth["lam"], truth["f"]):
-        lam_err.append(min((abs(q["lam"] - lam) / max(abs(lam), 1e-300) for q in sols), default=np.inf))
-        f_err.append(min((abs(q["f"] - f) / f for q in sols if np.isfinite(q["f"])), default=np.inf))
-    lam_err, f_err = np.array(lam_err), np.array(f_err)
+    out = solve_batch(xf, xd, backend=backend, as_arrays=True)
+    lam_s, f_s = out["lam"], out["f"]                 # (count, 23): real solutions, NaN elsewhere
+    real = np.sum(np.isfinite(lam_s), axis=1)
+    pos = np.sum(np.isfinite(f_s), axis=1)
+    with np.errstate(invalid="ignore"):   # the closest real solution to the truth; inf if none
+        lam_err = np.min(np.where(np.isfinite(lam_s), np.abs(lam_s - truth["lam"][:, None])
+                                  / np.maximum(np.abs(truth["lam"]), 1e-300)[:, None], np.inf), axis=1)
+        f_err = np.min(np.where(np.isfinite(f_s), np.abs(f_s - truth["f"][:, None]) / truth["f"][:, None], np.inf),
+                       axis=1)
 
-    def hist(values: list[int]) -> dict[str, int]:
+    def hist(values: np.ndarray) -> dict[str, int]:
         return {str(k): int(c) for k, c in zip(*np.unique(values, return_counts=True))}
 
     def log_hist(e: np.ndarray) -> dict[str, int]:  # log10 relative error in bins of 0.5 (Figure 1)
         b = np.where(np.isfinite(e) & (e > 0), np.floor(2 * np.log10(np.where(e > 0, e, 1))) / 2, 99)
         return {f"{k:g}": int(c) for k, c in zip(*np.unique(b, return_counts=True))}
 
-    return {"scenario": scenario, "seed": seed, "count": count,
+    return {"scenario": scenario, "seed": seed, "count": count, "backend": out["backend"],
             "real_roots": hist(real), "positive_f": hist(pos),
             "failed": int(np.sum(out["failed"])), "unstable": int(np.sum(out["unstable"])),
             "no_close_root": int(np.sum(lam_err > 1e-6)),
@@ -70,4 +76,5 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
     out["failed"] = sum(r["failed"] for r in results)
     out["no_close_root"] = sum(r["no_close_root"] for r in results)
     out["unstable"] = sum(r.get("unstable", 0) for r in results)
+    out["backends"] = sorted({r.get("backend", "numpy") for r in results})  # results before the C kernel: numpy
     return out

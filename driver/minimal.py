@@ -54,7 +54,7 @@ class SolverInputError(ValueError):
     """The input data of the f+E+λ solver have the wrong shape or are not finite."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # hashed by identity (load_template caches it)
 class Template:
     generators: list[list[tuple[float, tuple[int, ...]]]]
     degrees: list[int]
@@ -316,13 +316,140 @@ def focal_from_F(F: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(f2) & (f2 > 0), np.sqrt(np.abs(f2)), np.nan)
 
 
-def _eigen_stage(tpl: Template, xf: np.ndarray, xd: np.ndarray,
-                 chart: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Steps 1-5 up to the eigenvectors: N (B, 12, 5), the generators' coefficients, the 23
-    unrefined roots gamma (B, 23, 4) and the data's singular values.  Raises LinAlgError when the
-    template of some instance is singular."""
+#: the solver's backends: "c" runs steps 1-3 and the Newton refinement in the compiled kernel
+#: (driver/fel_kernel.c, built at first use), "numpy" in numpy; "auto" is "c" where a C compiler
+#: is found and "numpy" elsewhere.  Both use numpy's LAPACK for the template's LU solve and the
+#: eig.  They differ in three choices, each exact up to rounding: the null-space basis (Householder
+#: QR in C, SVD in numpy: another orthonormal basis of the same space), the generators'
+#: coefficients (expanded exactly in C, interpolated in numpy) and the Newton step's Jacobian
+#: (the exact gradient in C, from the interpolated coefficients in numpy).
+BACKENDS = ("auto", "c", "numpy")
+
+
+def _kernel(backend: str) -> Any:
+    """The compiled kernel for ``backend`` (None for numpy)."""
+    from . import felkernel
+    if backend not in BACKENDS:
+        raise SolverInputError(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+    if backend == "numpy":
+        return None
+    kernel = felkernel.load()
+    if kernel is None and backend == "c":
+        try:
+            felkernel.build()
+        except felkernel.KernelBuildError as e:
+            raise SolverInputError(f"backend 'c': the C kernel cannot be built: {e}") from e
+        raise SolverInputError("backend 'c': the C kernel was built but cannot be loaded")
+    return kernel
+
+
+def _block_triangular(pattern: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For the nonzero pattern (n x n, bool) of a structurally nonsingular matrix: positions of the
+    rows and of the columns, and block offsets, that make it block upper triangular with
+    irreducible diagonal blocks (a perfect matching by augmenting paths, then the strongly
+    connected components of the column graph by Tarjan's algorithm, sinks last).  Written here
+    because it is needed once per template, on a 103 x 103 pattern, and the library that has it
+    (scipy.sparse.csgraph) is not otherwise a dependency."""
+    n = pattern.shape[0]
+    cols_of = [np.flatnonzero(pattern[r]) for r in range(n)]
+    row_of = np.full(n, -1)
+    for r0 in range(n):   # augmenting path from row r0 (depth-first, iterative)
+        seen, parent, stack, end = np.zeros(n, dtype=bool), {}, [r0], -1
+        while stack and end < 0:
+            r = stack.pop()
+            for c in cols_of[r]:
+                if not seen[c]:
+                    seen[c], parent[c] = True, r
+                    if row_of[c] < 0:
+                        end = c
+                        break
+                    stack.append(row_of[c])
+        if end < 0:
+            raise ValueError("the template's square block is structurally singular")
+        c = end
+        while True:   # flip the path back to r0
+            r = parent[c]
+            prev = next((c2 for c2 in range(n) if row_of[c2] == r), -1)
+            row_of[c] = r
+            if r == r0:
+                break
+            c = prev
+    # column graph: c -> c' when the row matched to c has an entry in column c'
+    adj = [cols_of[row_of[c]] for c in range(n)]
+    index, low, on, comps, stack, counter = [-1] * n, [0] * n, [False] * n, [], [], [0]
+    for v0 in range(n):
+        if index[v0] >= 0:
+            continue
+        work = [(v0, 0)]
+        while work:
+            v, i = work.pop()
+            if i == 0:
+                index[v] = low[v] = counter[0]
+                counter[0] += 1
+                stack.append(v)
+                on[v] = True
+            if i < len(adj[v]):
+                work.append((v, i + 1))
+                w = adj[v][i]
+                if index[w] < 0:
+                    work.append((w, 0))
+                elif on[w]:
+                    low[v] = min(low[v], index[w])
+                continue
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on[w] = False
+                    comp.append(w)
+                    if w == v:
+                        break
+                comps.append(sorted(comp))
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+    col_pos, row_pos, offsets = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), [0]
+    for comp in reversed(comps):  # Tarjan finds sinks first; upper triangular puts them last
+        for k, c in enumerate(comp):
+            col_pos[c] = row_pos[row_of[c]] = offsets[-1] + k
+        offsets.append(offsets[-1] + len(comp))
+    return row_pos, col_pos, np.array(offsets, dtype=np.int64)
+
+
+@lru_cache(maxsize=4)
+def _kernel_tables(tpl: Template) -> Any:
+    """The template's tables in the layout of fel_kernel.c (see its header)."""
+    from .felkernel import Tables
+    gen_of_term = np.repeat(np.arange(len(tpl.term_start)), np.diff(np.append(tpl.term_start, len(tpl.term_coef))))
+    sizes = [len(m) for m in tpl.gen_monomials]
+    cnt, ent, off = [], [], []
+    for d in range(max(tpl.degrees)):   # monomial t of degree d + 1 = (monomial a of degree d) * g_j
+        off.append(len(cnt))
+        lo = {m: a for a, m in enumerate(_monomials(5, d))}
+        for t in _monomials(5, d + 1):
+            pairs = [8 * lo[tuple(x - (q == j) for q, x in enumerate(t))] + j for j in range(5) if t[j]]
+            cnt.append(len(pairs))
+            ent += pairs + [0] * (5 - len(pairs))
+    nsq = tpl.n_e + tpl.n_r
+    if len(tpl.rows) != nsq:
+        raise ValueError(f"the template's block over E | R must be square, got {len(tpl.rows)} x {nsq}")
+    pattern = np.zeros((nsq, nsq), dtype=bool)
+    inside = tpl.fill_index[:, 1] < nsq
+    pattern[tpl.fill_index[inside, 0], tpl.fill_index[inside, 1]] = True
+    row_pos, col_pos, blk_off = _block_triangular(pattern)
+    i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+    return Tables(i64(tpl.term_factors), np.ascontiguousarray(tpl.term_coef, dtype=float), i64(gen_of_term),
+                  i64(tpl.degrees), i64(np.cumsum([0] + sizes[:-1])), int(sum(sizes)), i64(cnt), i64(ent), i64(off),
+                  i64(tpl.fill_index), len(tpl.rows), tpl.n_e + tpl.n_r, len(tpl.basis), tpl.n_e,
+                  i64(tpl.action_rows), i64(tpl.gamma_index), i64(row_pos), i64(col_pos), i64(blk_off))
+
+
+def _fill_numpy(tpl: Template, xf: np.ndarray, xd: np.ndarray, chart: np.ndarray | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 1-3 in numpy: N (B, 12, 5) from the SVD, the generators' coefficients (interpolated),
+    the transposed square block of the template (B, |E|+|R|, |E|+|R|) and its block over B."""
     C = data_matrix(xf, xd)                                     # (B, 7, 12)
-    _, s, vt = np.linalg.svd(C)                                 # full_matrices: vt (B, 12, 12)
+    _, _, vt = np.linalg.svd(C)                                 # full_matrices: vt (B, 12, 12)
     N = np.swapaxes(vt[:, 7:, :], 1, 2)                         # (B, 12, 5): n1..n5
     if chart is not None:
         N = N @ chart
@@ -331,6 +458,16 @@ def _eigen_stage(tpl: Template, xf: np.ndarray, xd: np.ndarray,
     A = np.zeros((C.shape[0], nrow * ncol))
     A[:, tpl.flat_fill] = coef[:, tpl.fill_index[:, 2]]  # each entry occurs once (see load_template)
     A = A.reshape(-1, nrow, ncol)
+    nsq = tpl.n_e + tpl.n_r
+    return N, coef, np.swapaxes(A[:, :, :nsq], 1, 2), A[:, :, nsq:]
+
+
+def _eigen_stage(tpl: Template, xf: np.ndarray, xd: np.ndarray,
+                 chart: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 1-5 up to the eigenvectors, in numpy: N (B, 12, 5), the generators' coefficients and
+    the 23 unrefined roots gamma (B, 23, 4).  Raises LinAlgError when the template of some
+    instance is singular.  (The C kernel's fel_solve does the same per instance.)"""
+    N, coef, AT, AB = _fill_numpy(tpl, xf, xd, chart)
     # the block over E | R is square and invertible (the template has rank A_E = |E| and
     # n_e + |R| rows): A_ER (E, R)^T + A_B B = 0 gives the normal forms of R in B, the last |R|
     # rows of -A_ER^-1 A_B.  Only those rows are needed, so the transposed system is solved
@@ -339,10 +476,10 @@ def _eigen_stage(tpl: Template, xf: np.ndarray, xd: np.ndarray,
     ne, nr = tpl.n_e, tpl.n_r
     unit = np.zeros((ne + nr, nr))
     unit[ne:, :] = np.eye(nr)
-    W = np.linalg.solve(np.swapaxes(A[:, :, :ne + nr], 1, 2), np.broadcast_to(unit, (A.shape[0],) + unit.shape))
-    NF = -(np.swapaxes(W, 1, 2) @ A[:, :, ne + nr:])            # (B, |R|, 23)
+    W = np.linalg.solve(AT, np.broadcast_to(unit, (AT.shape[0],) + unit.shape))
+    NF = -(np.swapaxes(W, 1, 2) @ AB)                           # (B, |R|, 23)
     nb = len(tpl.basis)
-    M = np.zeros((C.shape[0], nb, nb))
+    M = np.zeros((AT.shape[0], nb, nb))
     for j, t in enumerate(tpl.action_rows):
         if t >= 0:
             M[:, j, t] = 1.0
@@ -353,7 +490,7 @@ def _eigen_stage(tpl: Template, xf: np.ndarray, xd: np.ndarray,
     V = np.swapaxes(V, 1, 2)                                    # (B, 23, 23): solutions x basis
     one = V[:, :, tpl.gamma_index[0]]
     gamma = V[:, :, tpl.gamma_index[1:]] / one[..., None]       # (B, 23, 4)
-    return N, coef, gamma, s
+    return N, coef, gamma
 
 
 def _points_and_residuals(tpl: Template, N: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -367,15 +504,24 @@ def _points_and_residuals(tpl: Template, N: np.ndarray, gamma: np.ndarray) -> tu
 
 
 def solve_complex(xf: np.ndarray, xd: np.ndarray, template: str | None = None,
-                  chart: np.ndarray | None = None) -> dict[str, np.ndarray]:
+                  chart: np.ndarray | None = None, backend: str = "auto") -> dict[str, np.ndarray]:
     """All 23 complex solutions per instance, each refined: m (B, 23, 12), gamma (B, 23, 4), and
     a residual per solution (the largest |generator| at the normalized m).  Inputs (B, 7, 2).
     ``chart`` (5x5 orthogonal, optional) replaces the null-space basis n1..n5 by (n1..n5) chart,
-    i.e. the affine chart gamma5 = 1 of (26) by another one (see :func:`solve_batch`'s retries)."""
+    i.e. the affine chart gamma5 = 1 of (26) by another one (see :func:`solve_batch`'s retries).
+    ``backend`` as in :func:`solve_batch`."""
     tpl = load_template(template)
-    N, coef, gamma, s = _eigen_stage(tpl, xf, xd, chart)
-    gamma = _refine(tpl, N, coef, gamma)
-    m, residual = _points_and_residuals(tpl, N, gamma)
+    kernel = _kernel(backend)
+    if kernel is not None:
+        out = kernel.solve(_kernel_tables(tpl), xf, xd, chart, NEAR_REAL, refine_all=True)
+        if np.any(out["status"] != 0):
+            raise np.linalg.LinAlgError("singular elimination template (or eig failed) in some instance")
+        gamma, m, residual = out["gamma"], out["m"], out["residual"]
+    else:
+        N, coef, gamma = _eigen_stage(tpl, xf, xd, chart)
+        gamma = _refine(tpl, N, coef, gamma)
+        m, residual = _points_and_residuals(tpl, N, gamma)
+    s = np.linalg.svd(data_matrix(xf, xd), compute_uv=False)
     return {"m": m, "gamma": gamma, "singular_values": s, "residual": residual}
 
 
@@ -390,7 +536,7 @@ def _split(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solve_f_e_lambda(xf: Any, xd: Any, return_complex: bool = False, imag_tol: float = 1e-8,
-                     template: str | None = None) -> list[list[dict[str, Any]]] | list[dict[str, Any]]:
+                     template: str | None = None, backend: str = "auto") -> list[list[dict[str, Any]]] | list[dict[str, Any]]:
     """Solve the f+E+λ minimal problem.
 
     ``xf``, ``xd``: arrays of shape (7, 2) or (B, 7, 2).  Returns per instance the list of real
@@ -403,7 +549,7 @@ def solve_f_e_lambda(xf: Any, xd: Any, return_complex: bool = False, imag_tol: f
     unconverged solution are solved again in other affine charts (see :func:`solve_batch`).
     """
     xf_, xd_, single = _check_input(xf, xd)
-    res = solve_batch(xf_, xd_, return_complex=return_complex, imag_tol=imag_tol, template=template)
+    res = solve_batch(xf_, xd_, return_complex=return_complex, imag_tol=imag_tol, template=template, backend=backend)
     return res["solutions"][0] if single else res["solutions"]
 
 
@@ -439,15 +585,20 @@ UNREFINED_TOL = 1e-4
 
 
 def _solve_some(xf: np.ndarray, xd: np.ndarray, template: str | None, chart: np.ndarray | None,
-                refine_all: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                refine_all: bool = False, backend: str = "auto") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """m (k, 23, 12), residuals (k, 23) and the mask of refined roots (k, 23) for k instances in
     one chart; an instance whose eliminated template is singular gets NaN and infinite
     residuals.  The eigenvalue stage runs in chunks of CHUNK; then the Newton refinement of the
     near-real roots (all roots with ``refine_all``) runs on the instances sorted by their number
     of such roots, in chunks of CHUNK, each with the near-real roots of an instance first, so that
     a chunk refines only as many roots per instance as its largest count (about 11.3 of 23 on
-    average instead of 23)."""
+    average instead of 23).  With the C kernel (``backend``) every step runs per instance in one
+    pass (fel_kernel.c's fel_solve), with the same rules."""
     tpl = load_template(template)
+    kernel = _kernel(backend)
+    if kernel is not None:
+        out = kernel.solve(_kernel_tables(tpl), xf, xd, chart, NEAR_REAL, refine_all=refine_all)
+        return out["m"], out["residual"], out["refined"]
     k, nb = xf.shape[0], len(tpl.basis)
     N = np.zeros((k, 12, 5))
     coef = None
@@ -466,7 +617,7 @@ def _solve_some(xf: np.ndarray, xd: np.ndarray, template: str | None, chart: np.
                     rows.append(np.array([b]))
                 except np.linalg.LinAlgError:
                     ok[b] = False
-        for (Nb, cb, gb, _), r in zip(parts, rows):
+        for (Nb, cb, gb), r in zip(parts, rows):
             if coef is None:
                 coef = np.zeros((k, cb.shape[1]))
             N[r], coef[r], gamma[r] = Nb, cb, gb
@@ -501,15 +652,20 @@ def _converged(res: np.ndarray, refined: np.ndarray) -> np.ndarray:
 
 
 def solve_batch(xf: np.ndarray, xd: np.ndarray, return_complex: bool = False, imag_tol: float = 1e-8,
-                template: str | None = None, charts: int = N_CHARTS) -> dict[str, Any]:
+                template: str | None = None, charts: int = N_CHARTS, backend: str = "auto",
+                as_arrays: bool = False) -> dict[str, Any]:
     """Like :func:`solve_f_e_lambda` for (B, 7, 2) arrays, with per-instance flags:
     ``failed`` (bool array: degenerate data or a singular template in every chart), ``reason``
     (list of str or None), ``residual`` (the largest residual of the instance's refined
     solutions) and ``unstable`` (bool array: after ``charts`` charts some refined solution still
     has residual > RESIDUAL_TOL, or some unrefined root > UNREFINED_TOL).  Instances with an
     unconverged root are solved again in the next chart, and the chart with the most converged
-    roots is kept."""
+    roots is kept.  ``backend``: one of BACKENDS ("auto": the compiled kernel where it can be
+    built, else numpy); the one that ran is ``backend`` of the result.  ``as_arrays``: instead of
+    the list of dicts, ``lam`` and ``f`` (B, 23): λ and f of each real solution, NaN elsewhere (f
+    also where f^2 <= 0), for the sweeps that only count and compare them."""
     xf, xd, _ = _check_input(xf, xd)
+    ran = "numpy" if _kernel(backend) is None else "c"  # an unknown or unavailable backend fails here
     if not 1 <= charts <= N_CHARTS:
         raise SolverInputError(f"charts must be between 1 and {N_CHARTS}, got {charts}")
     nb = xf.shape[0]
@@ -529,7 +685,7 @@ def solve_batch(xf: np.ndarray, xd: np.ndarray, return_complex: bool = False, im
     for chart in _charts()[:charts]:
         if todo.size == 0:
             break
-        m2, r2, f2 = _solve_some(xf[todo], xd[todo], template, chart, refine_all=return_complex)
+        m2, r2, f2 = _solve_some(xf[todo], xd[todo], template, chart, refine_all=return_complex, backend=backend)
         good_old = np.sum(_converged(res[todo], refined[todo]), axis=1)
         good_new = np.sum(_converged(r2, f2), axis=1)
         better = (good_new > good_old) | ((good_new == good_old) & (worst_of(r2, f2) < worst_of(res[todo], refined[todo])))
@@ -541,15 +697,23 @@ def solve_batch(xf: np.ndarray, xd: np.ndarray, return_complex: bool = False, im
     for b in np.flatnonzero(singular):
         reason[b] = "singular elimination template"
     solved = np.flatnonzero(~degenerate & ~singular)
-    _collect_all(sols, solved, m[solved], res[solved], return_complex, imag_tol, refined[solved])
+    arrays: dict[str, np.ndarray] = {}
+    if as_arrays:
+        a = _solution_arrays(m[solved], refined[solved], imag_tol)
+        for key in ("lam", "f"):
+            arrays[key] = np.full((nb, nbasis), np.nan)
+            arrays[key][solved] = np.where(a["real"], a[key].real, np.nan)
+    else:
+        _collect_all(sols, solved, m[solved], res[solved], return_complex, imag_tol, refined[solved])
     unstable = ~degenerate & ~singular & ~np.all(_converged(res, refined), axis=1)
     return {"solutions": sols, "failed": degenerate | singular, "reason": reason,
-            "residual": worst_of(res, refined), "unstable": unstable}
+            "residual": worst_of(res, refined), "unstable": unstable, "backend": ran, **arrays}
 
 
-def _collect_all(sols, idx, m, residual, return_complex, imag_tol, refined) -> None:
-    """The solutions of the instances ``idx`` (m (k, 23, 12), residuals (k, 23)): the real ones
-    among the refined roots, or all; every step vectorized over the instances and their solutions."""
+def _solution_arrays(m: np.ndarray, refined: np.ndarray, imag_tol: float) -> dict[str, np.ndarray]:
+    """For m (k, 23, 12) and the refined roots: per root whether it is finite and refined, whether
+    real, F real (unit Frobenius norm) and complex, λ and f (27); vectorized over the instances
+    and their roots."""
     finite = np.all(np.isfinite(m), axis=-1) & refined
     m = np.where(finite[..., None], m, 1.0)
     m = m / np.linalg.norm(m, axis=-1, keepdims=True)
@@ -560,9 +724,16 @@ def _collect_all(sols, idx, m, residual, return_complex, imag_tol, refined) -> N
     X = X * (np.abs(phase) / phase)[..., None]
     real = finite & (np.max(np.abs(X.imag), axis=(-2, -1)) < imag_tol) & (np.abs(lam.imag) < imag_tol)
     Freal = X.real / np.linalg.norm(X.real, axis=(-2, -1), keepdims=True)
-    f = focal_from_F(Freal)
-    Fc = X / np.linalg.norm(X, axis=(-2, -1), keepdims=True)
-    keep = finite & (real | return_complex)
+    return {"finite": finite, "real": real, "F": Freal, "Fc": X / np.linalg.norm(X, axis=(-2, -1), keepdims=True),
+            "lam": lam, "f": focal_from_F(Freal)}
+
+
+def _collect_all(sols, idx, m, residual, return_complex, imag_tol, refined) -> None:
+    """The solutions of the instances ``idx`` (m (k, 23, 12), residuals (k, 23)) as dicts: the real
+    ones among the refined roots, or all."""
+    a = _solution_arrays(m, refined, imag_tol)
+    real, lam, f, Freal, Fc = a["real"], a["lam"], a["f"], a["F"], a["Fc"]
+    keep = a["finite"] & (real | return_complex)
     for j, b in enumerate(idx):
         for k in np.flatnonzero(keep[j]):
             r = bool(real[j, k])

@@ -30,7 +30,7 @@ def git_commit() -> str:
 CODE_FILES = ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiview.m2", "RigidMultiview/*.m2",
               "driver/m2/*.m2",
               # the numpy jobs: solver, its template, scenes
-              "driver/minimal.py", "driver/scenes.py", "driver/feljobs.py",
+              "driver/minimal.py", "driver/felkernel.py", "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
               "driver/interp.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json"]
 
 #: the files a job's result depends on, by its kind's group (the kind's name up to the first "_":
@@ -43,7 +43,8 @@ CODE_GROUPS: dict[str, list[str]] = {
            "driver/m2/dv_sections.m2", "driver/m2/dv_tropical.m2"],
     "rm": ["RigidMultiview.m2", "RigidMultiview/*.m2", "driver/m2/rm_tables.m2", "driver/m2/cameras.m2",
            "driver/interp.py", "driver/modp.py", "driver/interpjobs.py"],
-    "fel": ["driver/minimal.py", "driver/scenes.py", "driver/feljobs.py", "driver/data/*.json"],
+    "fel": ["driver/minimal.py", "driver/felkernel.py", "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
+            "driver/data/*.json"],
     "probe": ["driver/m2/probe.m2"],
 }
 

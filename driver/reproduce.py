@@ -513,16 +513,19 @@ def append_stability(page: Path, computed: dict[str, Any]) -> None:
     """Per scenario: instances flagged (degenerate data, singular template), left unstable after
     every chart, without a real root within 1e-6 of the true λ, and the median errors."""
     lines = ["", "## Stability of the solver", "",
-             "| scenario | scenes | flagged | unstable | no root within 1e-6 of λ | median log10 error of λ | of f |",
-             "|---|---|---|---|---|---|---|"]
+             "| scenario | scenes | flagged | unstable | no root within 1e-6 of λ | median log10 error of λ | of f | solver code |",
+             "|---|---|---|---|---|---|---|---|"]
     for key, agg in sorted(computed.items()):
         if not isinstance(agg, dict) or "n" not in agg:
             continue
         n = agg["n"]
         lines.append(f"| {key.replace('_', '-')} | {n} | {agg['failed']} | {agg.get('unstable', 0)} | "
                      f"{agg['no_close_root']} ({100 * agg['no_close_root'] / n:.3f}%) | "
-                     f"{median_bin(agg['log10_err_lam_counts'])} | {median_bin(agg['log10_err_f_counts'])} |")
-    lines += ["", "With noise the true λ is not a root, so the last three columns measure the noise there.", ""]
+                     f"{median_bin(agg['log10_err_lam_counts'])} | {median_bin(agg['log10_err_f_counts'])} | "
+                     f"{', '.join(agg.get('backends', ['numpy']))} |")
+    lines += ["", "With noise the true λ is not a root, so the three columns before the last measure the noise "
+              "there.  Solver code: c is the compiled kernel (driver/fel_kernel.c), numpy the fallback "
+              "(driver/minimal.py, backend).", ""]
     text = page.read_text()
     page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n\n## Provenance", 1)
                     if "## Provenance" in text else text + "\n".join(lines))

@@ -21,13 +21,14 @@ def test_template_shape():
     assert tpl.n_e + tpl.n_r == 103
 
 
-def test_ground_truth_is_found():
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_ground_truth_is_found(backend):
     hits = 0
     for seed in range(8):
         xf, xd, f, lam, F = scene(seed)
         h = np.c_[xd, 1 + lam * (xd**2).sum(1)]
         assert np.abs(np.einsum("ki,ij,kj->k", np.c_[xf, np.ones(7)], F, h)).max() < 1e-12
-        sols = solve_f_e_lambda(xf, xd)
+        sols = solve_f_e_lambda(xf, xd, backend=backend)
         best = min(sols, key=lambda s: abs(s["lam"] - lam))
         ferr = min(np.linalg.norm(best["F"] - F), np.linalg.norm(best["F"] + F))
         if abs(best["lam"] - lam) < 1e-9 * abs(lam) and ferr < 1e-9 and abs(best["f"] - f) < 1e-9 * f:
@@ -35,9 +36,10 @@ def test_ground_truth_is_found():
     assert hits >= 7
 
 
-def test_23_complex_solutions_and_real_ones_satisfy_the_constraints():
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_23_complex_solutions_and_real_ones_satisfy_the_constraints(backend):
     xf, xd, *_ = scene(3)
-    sols = solve_f_e_lambda(xf, xd, return_complex=True)
+    sols = solve_f_e_lambda(xf, xd, return_complex=True, backend=backend)
     assert len(sols) == 23
     real = [s for s in sols if s["real"]]
     assert 1 <= len(real) <= 23 and len(real) % 2 == 1  # 23 is odd: an odd number of real roots
@@ -120,7 +122,8 @@ def test_vectorized_generator_values_and_jacobian():
     assert np.allclose(J, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
 
 
-def test_other_charts_recover_the_instances_the_first_one_misses():
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_other_charts_recover_the_instances_the_first_one_misses(backend):
     """On 600 noise-free scenes (seed 11) the first chart alone leaves instances with an
     unconverged solution, and some miss the true root; the retries in other charts leave no
     unstable instance and find the true F (to 1e-6) in at least 99.5% of them."""
@@ -129,7 +132,8 @@ def test_other_charts_recover_the_instances_the_first_one_misses():
     def missed(out):
         return np.array([min((min(np.linalg.norm(q["F"] - F), np.linalg.norm(q["F"] + F)) for q in sols),
                              default=np.inf) > 1e-6 for sols, F in zip(out["solutions"], t["F"])])
-    one, all_ = solve_batch(xf, xd, charts=1), solve_batch(xf, xd)
+    one, all_ = solve_batch(xf, xd, charts=1, backend=backend), solve_batch(xf, xd, backend=backend)
+    assert one["backend"] == all_["backend"] == backend
     assert one["unstable"].sum() > 0 and missed(one).sum() > 0
     assert np.all(missed(one) <= one["unstable"])   # every miss of the first chart is flagged
     assert all_["unstable"].sum() <= 1 and missed(all_).mean() <= 0.005
@@ -139,7 +143,8 @@ def test_other_charts_recover_the_instances_the_first_one_misses():
         solve_batch(xf[:2], xd[:2], charts=0)
 
 
-def test_refining_only_the_near_real_roots_keeps_every_real_solution():
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_refining_only_the_near_real_roots_keeps_every_real_solution(backend):
     """The default path refines only the near-real roots (NEAR_REAL), sorted by their number per
     instance and in real arithmetic where they are real; the real solutions it returns are those
     of refining all 23 roots (return_complex=True): the same number per instance, λ equal to
@@ -147,7 +152,7 @@ def test_refining_only_the_near_real_roots_keeps_every_real_solution():
     largest difference, 6e-6, is a root with |λ| = 100 where rounding in the two Newton steps of
     an ill-conditioned Jacobian differs between real and complex arithmetic)."""
     xf, xd, _ = paper_scenes(300, 21)
-    few, every = solve_batch(xf, xd), solve_batch(xf, xd, return_complex=True)
+    few, every = solve_batch(xf, xd, backend=backend), solve_batch(xf, xd, return_complex=True, backend=backend)
     assert np.array_equal(few["unstable"], every["unstable"])
     counts, diff = [], []
     for a, b in zip(few["solutions"], every["solutions"]):
@@ -165,7 +170,7 @@ def test_real_arithmetic_refinement_matches_the_complex_one():
     from driver.minimal import _eigen_stage, _refine
     tpl = load_template()
     xf, xd, _ = paper_scenes(8, 4)
-    N, coef, gamma, _ = _eigen_stage(tpl, xf, xd, None)
+    N, coef, gamma = _eigen_stage(tpl, xf, xd, None)
     real = np.all(gamma.imag == 0, axis=-1)
     b, s = np.nonzero(real)
     g = gamma[b, s][:, None, :]
@@ -223,3 +228,17 @@ def test_sideways_scenes_have_nearly_parallel_axes():
     assert np.abs(res).max() < 1e-10
     with pytest.raises(ValueError, match="unknown camera motion"):
         paper_scenes(2, 1, "forwards")
+
+
+def test_arrays_of_the_real_solutions_match_the_dicts():
+    """solve_batch(as_arrays=True), the sweeps' form: λ and f of the real solutions per instance
+    (NaN elsewhere) are those of the list of dicts, a degenerate instance all NaN."""
+    xf, xd, _ = paper_scenes(30, 8)
+    xf[4] = xf[4][0]
+    xd[4] = xd[4][0]
+    dicts, arrays = solve_batch(xf, xd), solve_batch(xf, xd, as_arrays=True)
+    assert arrays["failed"][4] and np.all(np.isnan(arrays["lam"][4]))
+    for sols, lam, f in zip(dicts["solutions"], arrays["lam"], arrays["f"]):
+        assert np.array_equal(np.sort([q["lam"] for q in sols]), np.sort(lam[np.isfinite(lam)]))
+        fs = np.array([q["f"] for q in sols])
+        assert np.array_equal(np.sort(fs[np.isfinite(fs)]), np.sort(f[np.isfinite(f)]))

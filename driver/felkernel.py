@@ -1,0 +1,227 @@
+"""The compiled part of the f+E+λ solver: builds ``fel_kernel.c`` with the system's C compiler at
+first use (cached by the source's hash) and calls it through ctypes.
+
+``load()`` returns a :class:`Kernel`, or None where no C compiler is found or the build fails
+(the solver then runs its numpy code, see ``driver.minimal``'s ``backend``).  The build goes to
+``$ALGVISION_CACHE`` (default ``$XDG_CACHE_HOME/algvision-driver``, else ``~/.cache/algvision-driver``)
+under a name with the source's hash, written to a temporary file and renamed, so that parallel
+workers never load a half-written library.  Compiled with ``-O3 -ffp-contract=off`` and without
+``-march=native``, so that the same source gives the same floating point on every x86-64 machine;
+``-fcx-limited-range`` makes complex products and quotients the textbook formulas (no rescaling
+against overflow, no C99 Annex G infinity rules: the solver's values are far from both).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+SOURCE = Path(__file__).resolve().parent / "fel_kernel.c"
+FLAGS = ["-O3", "-ffp-contract=off", "-fcx-limited-range", "-fPIC", "-shared", "-std=gnu11"]
+
+_i64 = ctypes.c_longlong
+_ptr = ctypes.c_void_p
+
+
+class KernelBuildError(RuntimeError):
+    """The C kernel could not be built (no compiler, or the compiler failed)."""
+
+
+def cache_dir() -> Path:
+    root = os.environ.get("ALGVISION_CACHE")
+    if root:
+        return Path(root)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "algvision-driver"
+
+
+def compiler() -> str | None:
+    """The C compiler: $CC if set, else cc or gcc on the PATH."""
+    cc = os.environ.get("CC")
+    if cc:
+        return shutil.which(cc)
+    return shutil.which("cc") or shutil.which("gcc")
+
+
+@dataclass(frozen=True)
+class Lapack:
+    """The LAPACK (and BLAS) that numpy's linalg uses: its shared library, the symbol names of the
+    routines the kernel calls and the width of its integers (ILP64 libraries take 64-bit integers)."""
+    path: str
+    symbols: dict[str, str]
+    int64: bool
+
+
+#: (prefix, suffix, 64-bit integers) of the symbol naming schemes tried, in this order: numpy's
+#: wheels (scipy-openblas64: scipy_dgetrf_64_), ILP64 OpenBLAS builds, then plain LP64 LAPACK
+_SCHEMES = [("scipy_", "_64_", True), ("", "_64_", True), ("scipy_", "_", False), ("", "_", False)]
+_ROUTINES = ("getrf", "getrs", "geev", "gemm")
+
+
+def numpy_lapack() -> Lapack | None:
+    """Find numpy's LAPACK among the libraries loaded into this process (Linux: /proc/self/maps);
+    None where it is not found or lacks a routine the kernel needs."""
+    import numpy.linalg  # noqa: F401  (loads numpy's LAPACK)
+    try:
+        maps = Path("/proc/self/maps").read_text().splitlines()
+    except OSError:
+        return None
+    paths = []
+    for line in maps:
+        path = line.split()[-1] if len(line.split()) >= 6 else ""
+        name = os.path.basename(path).lower()
+        if path.startswith("/") and (".so" in name) and any(w in name for w in ("openblas", "lapack", "mkl_rt", "flexiblas")):
+            if path not in paths:
+                paths.append(path)
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for prefix, suffix, int64 in _SCHEMES:
+            names = {r: f"{prefix}d{r}{suffix}" for r in _ROUTINES}
+            if all(hasattr(lib, n) for n in names.values()):
+                return Lapack(path, names, int64)
+    return None
+
+
+def build(target_dir: Path | None = None, int64: bool = True) -> Path:
+    """The shared library of the current source for LAPACK integers of 64 bits (``int64``) or of
+    32, compiled if not already in the cache."""
+    cc = compiler()
+    if cc is None:
+        raise KernelBuildError("no C compiler found (set CC, or install gcc)")
+    flags = FLAGS + [f"-DLAPACK_INT={'long long' if int64 else 'int'}"]
+    src = SOURCE.read_bytes()
+    tag = hashlib.sha256(src + " ".join(flags).encode()).hexdigest()[:16]
+    out_dir = target_dir or cache_dir()
+    lib = out_dir / f"fel_kernel-{tag}.so"
+    if lib.exists():
+        return lib
+    out_dir.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out_dir, suffix=".so.part")
+    os.close(fd)
+    try:
+        run = subprocess.run([cc, *flags, "-o", tmp, str(SOURCE), "-lm"], capture_output=True, text=True, timeout=120)
+        if run.returncode != 0:
+            raise KernelBuildError(f"{cc} failed on {SOURCE}:\n{run.stderr.strip()}")
+        os.replace(tmp, lib)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return lib
+
+
+def _p(a: np.ndarray | None) -> int | None:
+    return None if a is None else a.ctypes.data
+
+
+class _CTables(ctypes.Structure):
+    _fields_ = [("nterm", _i64), ("fac", _ptr), ("coef", _ptr), ("term_gen", _ptr), ("gen_deg", _ptr),
+                ("gen_off", _ptr), ("ncoef", _i64), ("div_cnt", _ptr), ("div_ent", _ptr), ("div_off", _ptr),
+                ("nfill", _i64),
+                ("fill", _ptr), ("nrow", _i64), ("nsq", _i64), ("nb", _i64), ("ne", _i64),
+                ("action_rows", _ptr), ("gamma_index", _ptr), ("row_pos", _ptr), ("col_pos", _ptr),
+                ("nblk", _i64), ("blk_off", _ptr)]
+
+
+class _CLapack(ctypes.Structure):
+    _fields_ = [(r, _ptr) for r in _ROUTINES]
+
+
+@dataclass(frozen=True)
+class Tables:
+    """The template's tables in the kernel's layout (see the comment at the top of fel_kernel.c)."""
+    factors: np.ndarray   # (T, 4) int64
+    coef: np.ndarray      # (T,)
+    term_gen: np.ndarray  # (T,) int64
+    gen_deg: np.ndarray   # (10,) int64
+    gen_off: np.ndarray   # (10,) int64
+    ncoef: int
+    div_cnt: np.ndarray   # flat int64: per monomial of degree d + 1 its number of divisors
+    div_ent: np.ndarray   # flat int64: 8 * (index of the divisor) + variable, 5 slots per monomial
+    div_off: np.ndarray   # (4,) int64: where degree d + 1 starts in div_cnt
+    fill: np.ndarray      # (entries, 3) int64
+    nrow: int
+    nsq: int
+    nb: int
+    ne: int
+    action_rows: np.ndarray  # (nb,) int64
+    gamma_index: np.ndarray  # (5,) int64
+    row_pos: np.ndarray      # (nrow,) int64: each template row's position in the block triangular order
+    col_pos: np.ndarray      # (nsq,) int64: each column of E | R's position
+    blk_off: np.ndarray      # (blocks + 1,) int64: the diagonal blocks' offsets
+
+    def struct(self) -> _CTables:
+        """The C struct (pointing into this object's arrays, which must outlive it)."""
+        return _CTables(self.factors.shape[0], _p(self.factors), _p(self.coef), _p(self.term_gen), _p(self.gen_deg),
+                        _p(self.gen_off), self.ncoef, _p(self.div_cnt), _p(self.div_ent), _p(self.div_off), self.fill.shape[0],
+                        _p(self.fill), self.nrow, self.nsq, self.nb, self.ne, _p(self.action_rows),
+                        _p(self.gamma_index), _p(self.row_pos), _p(self.col_pos), len(self.blk_off) - 1,
+                        _p(self.blk_off))
+
+
+class Kernel:
+    def __init__(self, lib: ctypes.CDLL, lapack: Lapack) -> None:
+        self.lapack = lapack
+        self._lapack_lib = ctypes.CDLL(lapack.path)
+        self._lapack = _CLapack(*[ctypes.cast(getattr(self._lapack_lib, lapack.symbols[r]), _ptr) for r in _ROUTINES])
+        ref = ctypes.POINTER(_CTables)
+        self._fill = lib.fel_fill
+        self._fill.restype = None
+        self._fill.argtypes = [_i64, _ptr, _ptr, _ptr, ref, _ptr, _ptr, _ptr, _ptr]
+        self._solve = lib.fel_solve
+        self._solve.restype = None
+        self._solve.argtypes = [_i64, _ptr, _ptr, _ptr, ref, ctypes.POINTER(_CLapack), ctypes.c_double, _i64, _i64,
+                                _ptr, _ptr, _ptr, _ptr, _ptr]
+
+    def fill(self, t: Tables, xf: np.ndarray, xd: np.ndarray, chart: np.ndarray | None
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Steps 1-3 for (k, 7, 2) inputs: the null-space bases N (k, 12, 5) (times ``chart``), the
+        generators' coefficients (k, ncoef), the transposed square block of the template
+        (k, nsq, nsq) and its block over B (k, nrow, nb)."""
+        k = xf.shape[0]
+        xf, xd = np.ascontiguousarray(xf, dtype=float), np.ascontiguousarray(xd, dtype=float)
+        ch = None if chart is None else np.ascontiguousarray(chart, dtype=float)
+        N, coef = np.empty((k, 12, 5)), np.empty((k, t.ncoef))
+        AT, AB = np.empty((k, t.nsq, t.nsq)), np.empty((k, t.nrow, t.nb))
+        self._fill(k, _p(xf), _p(xd), _p(ch), ctypes.byref(t.struct()), _p(N), _p(coef), _p(AT), _p(AB))
+        return N, coef, AT, AB
+
+    def solve(self, t: Tables, xf: np.ndarray, xd: np.ndarray, chart: np.ndarray | None, near_real: float,
+              refine_all: bool = False, steps: int = 2) -> dict[str, np.ndarray]:
+        """The whole eigenvalue stage and refinement per instance (fel_solve): gamma (k, nb, 4),
+        m (k, nb, 12), residual (k, nb), refined (k, nb) and status (k: 0 ok, 1 singular template,
+        2 eig did not converge)."""
+        k = xf.shape[0]
+        xf, xd = np.ascontiguousarray(xf, dtype=float), np.ascontiguousarray(xd, dtype=float)
+        ch = None if chart is None else np.ascontiguousarray(chart, dtype=float)
+        gamma, m = np.empty((k, t.nb, 4), dtype=complex), np.empty((k, t.nb, 12), dtype=complex)
+        res, refined, status = np.empty((k, t.nb)), np.empty((k, t.nb), dtype=np.uint8), np.empty(k, dtype=np.int64)
+        self._solve(k, _p(xf), _p(xd), _p(ch), ctypes.byref(t.struct()), ctypes.byref(self._lapack), near_real,
+                    int(refine_all), steps, _p(gamma), _p(m), _p(res), _p(refined), _p(status))
+        if np.any(status == 3):
+            raise MemoryError(f"fel_solve: out of memory for a chunk of {k} instances")
+        return {"gamma": gamma, "m": m, "residual": res, "refined": refined.astype(bool), "status": status}
+
+
+@lru_cache(maxsize=1)
+def load() -> Kernel | None:
+    """The kernel, or None where it cannot be built (see :func:`build`) or numpy's LAPACK is not
+    found (:func:`numpy_lapack`)."""
+    lapack = numpy_lapack()
+    if lapack is None:
+        return None
+    try:
+        return Kernel(ctypes.CDLL(str(build(int64=lapack.int64))), lapack)
+    except (KernelBuildError, OSError, subprocess.SubprocessError):
+        return None
