@@ -14,8 +14,7 @@
  *   the generators' terms: term t is coef[t] * m[fac[4t]] * ... * m[fac[4t+3]], factor index 12
  *   meaning "no factor" (m_12 = 1); term_gen[t] is its generator (terms ordered by generator);
  *   monomials of degree d in the 5 variables (g1..g4, g5 = 1) in the order of minimal._monomials;
- *   for monomial t of degree d + 1 (d = 0..3) and q = div_off[d] + t: div_cnt[q] (<= 5) pairs
- *   div_ent[5 q + i] = 8 a + j with t = (monomial a of degree d) * (variable j);
+ *   the same terms grouped for the expansion into coefficients (struct tables below);
  *   fill[3e..3e+2] = (template row, template column, flat coefficient index), the flat index being
  *   gen_off[i] + monomial index for generator i.
  */
@@ -68,8 +67,13 @@ static void null_space(const double *C /* 7x12 row-major */, double *N)
 /* The template's tables (built by driver/minimal.py's _kernel_tables; see the header). */
 struct tables {
     i64 nterm; const i64 *fac; const double *coef; const i64 *term_gen;
-    const i64 *gen_deg; const i64 *gen_off; i64 ncoef;
-    const i64 *div_cnt; const i64 *div_ent; const i64 *div_off;
+    const i64 *gen_off; i64 ncoef;
+    /* the terms grouped by an outer factor (driver/minimal.py's _term_groups): npair products of
+     * two coordinates (pair[2q], pair[2q+1]); groups (generator, kind 0/1/2 for degree 2/3/4,
+     * outer: a coordinate for kind 1, a pair for kind 2, first inner term, inner count); inner
+     * terms coef * pair; the index tables of products of monomials of degrees 1*1, 2*1, 2*2 */
+    i64 npair; const i64 *pair; i64 ngroup; const i64 *group; const double *inner_coef; const i64 *inner_pair;
+    const i64 *mul11, *mul21, *mul22;
     i64 nfill; const i64 *fill;
     i64 nrow, nsq, nb, ne;          /* template rows, |E| + |R|, |B|, |E| */
     const i64 *action_rows;         /* per b in B: index into B of g_a b, or -1 - index in R */
@@ -107,35 +111,35 @@ static void fill_one(const struct tables *T, const double *pf, const double *pd,
             memcpy(N + 5 * i, row, sizeof row);
         }
     }
+    /* the generators' coefficients from the grouped terms: every product of two coordinates that
+     * occurs, once (pair), then per group Q = sum of coef * pair, times its outer factor */
+    double P[T->npair][15];
+    for (i64 q = 0; q < T->npair; q++) {
+        const double *la = N + 5 * T->pair[2 * q], *lb = N + 5 * T->pair[2 * q + 1];
+        for (int i = 0; i < 15; i++) P[q][i] = 0.0;
+        for (int i = 0; i < 5; i++)
+            for (int j = 0; j < 5; j++) P[q][T->mul11[5 * i + j]] += la[i] * lb[j];
+    }
     memset(cf, 0, sizeof(double) * T->ncoef);
-    for (i64 t = 0; t < T->nterm; t++) {
-        /* the product of the term's linear forms (rows of N), one factor at a time; each
-         * coefficient of the product is gathered from its at most 5 divisors */
-        double p[70], q[70];
-        int len = 1, deg = 0;
-        p[0] = T->coef[t];
-        for (int f = 0; f < 4; f++) {
-            i64 j = T->fac[4 * t + f];
-            if (j == 12) continue;
-            const double *l = N + 5 * j;
-            int nlen = (deg + 2) * (deg + 3) * (deg + 4) * (deg + 5) / 24;  /* C(deg + 5, 4) */
-            const i64 *cnt = T->div_cnt + T->div_off[deg], *ent = T->div_ent + 5 * T->div_off[deg];
-            for (int u = 0; u < nlen; u++) {
-                double x = 0.0;
-                for (int i = 0; i < cnt[u]; i++) {
-                    i64 e = ent[5 * u + i];
-                    x += p[e >> 3] * l[e & 7];
-                }
-                q[u] = x;
-            }
-            memcpy(p, q, sizeof(double) * nlen);
-            len = nlen;
-            deg++;
+    for (i64 g = 0; g < T->ngroup; g++) {
+        const i64 *G = T->group + 5 * g;   /* generator, kind, outer, first inner, inner count */
+        double Q[15] = {0};
+        for (i64 e = G[3]; e < G[3] + G[4]; e++) {
+            const double c = T->inner_coef[e], *pp = P[T->inner_pair[e]];
+            for (int i = 0; i < 15; i++) Q[i] += c * pp[i];
         }
-        i64 g = T->term_gen[t];
-        if (deg != T->gen_deg[g]) continue;  /* not homogeneous of the generator's degree: skipped */
-        double *dst = cf + T->gen_off[g];
-        for (int a = 0; a < len; a++) dst[a] += p[a];
+        double *dst = cf + T->gen_off[G[0]];
+        if (G[1] == 0) {                   /* degree 2: Q itself */
+            for (int i = 0; i < 15; i++) dst[i] += Q[i];
+        } else if (G[1] == 1) {            /* degree 3: Q times the coordinate G[2] */
+            const double *l = N + 5 * G[2];
+            for (int i = 0; i < 15; i++)
+                for (int v = 0; v < 5; v++) dst[T->mul21[5 * i + v]] += Q[i] * l[v];
+        } else {                           /* degree 4: Q times the pair G[2] */
+            const double *pp = P[G[2]];
+            for (int i = 0; i < 15; i++)
+                for (int j = 0; j < 15; j++) dst[T->mul22[15 * i + j]] += Q[i] * pp[j];
+        }
     }
     i64 nsq = T->nsq, nb = T->nb;
     memset(at, 0, sizeof(double) * nsq * nsq);

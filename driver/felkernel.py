@@ -126,9 +126,10 @@ def _p(a: np.ndarray | None) -> int | None:
 
 
 class _CTables(ctypes.Structure):
-    _fields_ = [("nterm", _i64), ("fac", _ptr), ("coef", _ptr), ("term_gen", _ptr), ("gen_deg", _ptr),
-                ("gen_off", _ptr), ("ncoef", _i64), ("div_cnt", _ptr), ("div_ent", _ptr), ("div_off", _ptr),
-                ("nfill", _i64),
+    _fields_ = [("nterm", _i64), ("fac", _ptr), ("coef", _ptr), ("term_gen", _ptr),
+                ("gen_off", _ptr), ("ncoef", _i64), ("npair", _i64), ("pair", _ptr), ("ngroup", _i64),
+                ("group", _ptr), ("inner_coef", _ptr), ("inner_pair", _ptr), ("mul11", _ptr), ("mul21", _ptr),
+                ("mul22", _ptr), ("nfill", _i64),
                 ("fill", _ptr), ("nrow", _i64), ("nsq", _i64), ("nb", _i64), ("ne", _i64),
                 ("action_rows", _ptr), ("gamma_index", _ptr), ("row_pos", _ptr), ("col_pos", _ptr),
                 ("nblk", _i64), ("blk_off", _ptr)]
@@ -144,12 +145,15 @@ class Tables:
     factors: np.ndarray   # (T, 4) int64
     coef: np.ndarray      # (T,)
     term_gen: np.ndarray  # (T,) int64
-    gen_deg: np.ndarray   # (10,) int64
     gen_off: np.ndarray   # (10,) int64
     ncoef: int
-    div_cnt: np.ndarray   # flat int64: per monomial of degree d + 1 its number of divisors
-    div_ent: np.ndarray   # flat int64: 8 * (index of the divisor) + variable, 5 slots per monomial
-    div_off: np.ndarray   # (4,) int64: where degree d + 1 starts in div_cnt
+    pair: np.ndarray        # (pairs, 2) int64: the products of two coordinates that occur
+    group: np.ndarray       # (groups, 5) int64: generator, kind, outer, first inner term, count
+    inner_coef: np.ndarray  # (inner terms,)
+    inner_pair: np.ndarray  # (inner terms,) int64
+    mul11: np.ndarray       # (5, 5) int64: the index (among the monomials of degree 2) of g_i g_j
+    mul21: np.ndarray       # (15, 5) int64: of (monomial i of degree 2) * g_j, in degree 3
+    mul22: np.ndarray       # (15, 15) int64: of (monomial i of degree 2) * (monomial j of degree 2)
     fill: np.ndarray      # (entries, 3) int64
     nrow: int
     nsq: int
@@ -163,11 +167,14 @@ class Tables:
 
     def struct(self) -> _CTables:
         """The C struct (pointing into this object's arrays, which must outlive it)."""
-        return _CTables(self.factors.shape[0], _p(self.factors), _p(self.coef), _p(self.term_gen), _p(self.gen_deg),
-                        _p(self.gen_off), self.ncoef, _p(self.div_cnt), _p(self.div_ent), _p(self.div_off), self.fill.shape[0],
-                        _p(self.fill), self.nrow, self.nsq, self.nb, self.ne, _p(self.action_rows),
-                        _p(self.gamma_index), _p(self.row_pos), _p(self.col_pos), len(self.blk_off) - 1,
-                        _p(self.blk_off))
+        return _CTables(nterm=self.factors.shape[0], fac=_p(self.factors), coef=_p(self.coef),
+                        term_gen=_p(self.term_gen), gen_off=_p(self.gen_off), ncoef=self.ncoef,
+                        npair=self.pair.shape[0], pair=_p(self.pair), ngroup=self.group.shape[0], group=_p(self.group),
+                        inner_coef=_p(self.inner_coef), inner_pair=_p(self.inner_pair), mul11=_p(self.mul11),
+                        mul21=_p(self.mul21), mul22=_p(self.mul22), nfill=self.fill.shape[0], fill=_p(self.fill),
+                        nrow=self.nrow, nsq=self.nsq, nb=self.nb, ne=self.ne, action_rows=_p(self.action_rows),
+                        gamma_index=_p(self.gamma_index), row_pos=_p(self.row_pos), col_pos=_p(self.col_pos),
+                        nblk=len(self.blk_off) - 1, blk_off=_p(self.blk_off))
 
 
 class Kernel:

@@ -1,4 +1,5 @@
-"""The f+E+λ minimal solver (Distortion Varieties, Section 5), numpy, vectorized over batches.
+"""The f+E+λ minimal solver (Distortion Varieties, Section 5), batched: a compiled kernel
+(``driver/fel_kernel.c``) with the numpy code of this module as its fallback.
 
 Seven correspondences ``xf[k] <-> xd[k]``: ``xf`` in the camera with unknown focal length f
 (undistorted), ``xd`` in the camera with focal length 1 and one-parameter division-model
@@ -10,7 +11,7 @@ G''_[v] (ten equations, degree 23).
 The solver follows the off-line elimination template exported by the M2 package
 (``driver/data/f_e_lambda_template.json``, ``python3 -m driver template`` regenerates it):
 
-1. null space of the 7x12 data matrix (SVD), m = g1 n1 + ... + g4 n4 + n5 (26);
+1. null space of the 7x12 data matrix (SVD; Householder QR in the kernel), m = g1 n1 + ... + g4 n4 + n5 (26);
 2. the ten generators in g (products of linear forms, einsum over the batch);
 3. the template filled from their coefficients; its square block over the columns E | R
    solved against the B columns (batched LU) gives the normal forms of R in B;
@@ -28,12 +29,15 @@ rotated by fixed random orthogonal matrices (other affine charts), keeping the c
 most converged solutions (:func:`solve_batch`, ``charts``); this leaves about 0.05% of the
 instances without the true root, and the rest flagged ``unstable``.
 
-Speed: instances are solved in chunks of CHUNK (the intermediate arrays stay in cache); the
-generators and the Newton step's Jacobian are evaluated by gathers over their terms and by
-matrix products on monomial vectors; only the near-real roots are refined (about 11.3 of 23 on
-noise-free scenes), on the instances sorted by their number of such roots, and in real
-arithmetic where they are all real.  The template's LU solve and the 23x23 eig (the bench's
-baseline) are then about 60% of the time.
+Speed (``backend``, see BACKENDS): the C kernel solves each instance in one pass: the null space
+by Householder QR, the generators' coefficients by grouped products of linear forms
+(:func:`_term_groups`), the template's square block in block triangular order (diagonal blocks
+of 88, 12 and 3: :func:`_block_triangular`) by numpy's own LAPACK, the 23x23 eig (dgeev), and
+the Newton steps with the exact Jacobian, in real arithmetic at real roots.  The eig is then
+about half of the time and the LU of the 88 block a fifth.  The numpy code solves chunks of
+CHUNK instances (the intermediate arrays stay in cache): the generators and the Newton step's
+Jacobian by gathers over their terms and matrix products on monomial vectors, the near-real
+roots refined on the instances sorted by their number of such roots.
 """
 
 from __future__ import annotations
@@ -416,20 +420,62 @@ def _block_triangular(pattern: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
     return row_pos, col_pos, np.array(offsets, dtype=np.int64)
 
 
+def _term_groups(tpl: Template) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The generators' terms grouped for the kernel's expansion into coefficients: a generator of
+    degree 2 is one group of products of two coordinates; one of degree 3 or 4 is a sum of
+    groups (outer factor) * (sum of coef * a product of two coordinates), the outer factor a
+    coordinate (degree 3) or a product of two (degree 4), chosen greedily to cover the most
+    terms.  (The degree-4 generators are sums of a few such products: 2.5 times fewer
+    multiplications than expanding term by term.)  Returns the distinct pairs (a, b), the groups
+    (generator, kind = degree - 2, outer, first inner term, count), and the inner terms'
+    coefficients and pairs."""
+    pairs: dict[tuple[int, int], int] = {}
+
+    def pair(a: int, b: int) -> int:
+        return pairs.setdefault((min(a, b), max(a, b)), len(pairs))
+    groups, inner_coef, inner_pair = [], [], []
+    for g, (terms, d) in enumerate(zip(tpl.generators, tpl.degrees)):
+        if d not in (2, 3, 4):
+            raise ValueError(f"the kernel expands generators of degree 2, 3 or 4, not {d}")
+        left = [(c, [j for j, k in enumerate(e) for _ in range(k)]) for c, e in terms]
+        while left:
+            if d == 2:
+                outer, chosen = None, left
+            else:   # the outer factor (a coordinate, or a sorted pair) shared by the most terms
+                def outers(f: list[int]) -> set[tuple[int, ...]]:
+                    return set(itertools.combinations(sorted(f), d - 2))
+                count: dict[tuple[int, ...], int] = {}
+                for _, f in left:
+                    for o in outers(f):
+                        count[o] = count.get(o, 0) + 1
+                outer = max(sorted(count), key=lambda o: count[o])
+                chosen = [t for t in left if outer in outers(t[1])]
+            groups.append((g, d - 2, -1 if outer is None else outer[0] if d == 3 else pair(*outer),
+                           len(inner_coef), len(chosen)))
+            for c, f in chosen:
+                rest = list(f)
+                for o in outer or ():
+                    rest.remove(o)
+                inner_coef.append(c)
+                inner_pair.append(pair(*rest))
+            left = [t for t in left if not any(t is u for u in chosen)]
+    return (np.array(sorted(pairs, key=pairs.get), dtype=np.int64), np.array(groups, dtype=np.int64),
+            np.array(inner_coef), np.array(inner_pair, dtype=np.int64))
+
+
 @lru_cache(maxsize=4)
 def _kernel_tables(tpl: Template) -> Any:
     """The template's tables in the layout of fel_kernel.c (see its header)."""
     from .felkernel import Tables
     gen_of_term = np.repeat(np.arange(len(tpl.term_start)), np.diff(np.append(tpl.term_start, len(tpl.term_coef))))
     sizes = [len(m) for m in tpl.gen_monomials]
-    cnt, ent, off = [], [], []
-    for d in range(max(tpl.degrees)):   # monomial t of degree d + 1 = (monomial a of degree d) * g_j
-        off.append(len(cnt))
-        lo = {m: a for a, m in enumerate(_monomials(5, d))}
-        for t in _monomials(5, d + 1):
-            pairs = [8 * lo[tuple(x - (q == j) for q, x in enumerate(t))] + j for j in range(5) if t[j]]
-            cnt.append(len(pairs))
-            ent += pairs + [0] * (5 - len(pairs))
+    pairs, groups, inner_coef, inner_pair = _term_groups(tpl)
+
+    def mul(d1: int, d2: int) -> np.ndarray:   # index of (monomial i of degree d1) * (monomial j of d2)
+        def basis(d: int) -> list[tuple[int, ...]]:   # degree 1: the variables g1..g5 in their order
+            return [tuple(int(q == v) for q in range(5)) for v in range(5)] if d == 1 else _monomials(5, d)
+        hi = {m: t for t, m in enumerate(_monomials(5, d1 + d2))}
+        return np.array([[hi[tuple(x + y for x, y in zip(a, b))] for b in basis(d2)] for a in basis(d1)])
     nsq = tpl.n_e + tpl.n_r
     if len(tpl.rows) != nsq:
         raise ValueError(f"the template's block over E | R must be square, got {len(tpl.rows)} x {nsq}")
@@ -439,7 +485,9 @@ def _kernel_tables(tpl: Template) -> Any:
     row_pos, col_pos, blk_off = _block_triangular(pattern)
     i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
     return Tables(i64(tpl.term_factors), np.ascontiguousarray(tpl.term_coef, dtype=float), i64(gen_of_term),
-                  i64(tpl.degrees), i64(np.cumsum([0] + sizes[:-1])), int(sum(sizes)), i64(cnt), i64(ent), i64(off),
+                  i64(np.cumsum([0] + sizes[:-1])), int(sum(sizes)), i64(pairs), i64(groups),
+                  np.ascontiguousarray(inner_coef, dtype=float), i64(inner_pair), i64(mul(1, 1)), i64(mul(2, 1)),
+                  i64(mul(2, 2)),
                   i64(tpl.fill_index), len(tpl.rows), tpl.n_e + tpl.n_r, len(tpl.basis), tpl.n_e,
                   i64(tpl.action_rows), i64(tpl.gamma_index), i64(row_pos), i64(col_pos), i64(blk_off))
 

@@ -155,3 +155,21 @@ def test_fel_job_records_its_backend():
     assert c["result"]["backend"] == "c" and n["result"]["backend"] == "numpy"
     [bad] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 2, "backend": "gpu"}])
     assert bad["status"] == "failed" and "unknown backend 'gpu'" in bad["error"]
+
+
+def test_term_groups_rebuild_every_generator():
+    """The kernel's grouping of the terms (outer factor times a sum of products of two
+    coordinates) gives back each generator's terms exactly, with fewer multiplications than the
+    term-by-term expansion."""
+    from collections import Counter
+    tpl = load_template()
+    pairs, groups, inner_coef, inner_pair = mm._term_groups(tpl)
+    rebuilt = [Counter() for _ in tpl.generators]
+    for g, kind, outer, first, count in groups.tolist():
+        out = [] if kind == 0 else [outer] if kind == 1 else list(pairs[outer])
+        for e in range(first, first + count):
+            rebuilt[g][tuple(sorted(out + list(pairs[inner_pair[e]])))] += inner_coef[e]
+    for terms, r in zip(tpl.generators, rebuilt):
+        want = Counter({tuple(j for j, k in enumerate(e) for _ in range(k)): c for c, e in terms})
+        assert r == want
+    assert len(groups) < len(tpl.term_coef) and np.all(groups[:, 1] == np.array(tpl.degrees)[groups[:, 0]] - 2)
