@@ -87,8 +87,9 @@ struct tables {
 /* One instance: the 7x12 data matrix, its null space N (times the chart, if any), the generators'
  * coefficients cf in (g1..g4, 1) (each term expanded exactly as a product of linear forms), and
  * the template filled from them: at (nsq x nsq, column-major) is the square block over the
- * columns E | R, ab (nrow x nb, row-major) the block over the columns B; if `permuted`, with the
- * rows and columns in the block triangular order (row_pos, col_pos). */
+ * columns E | R, ab (nrow x nb, row-major) the block over the columns B; if `permuted`, at is the
+ * transpose of the square block (column-major) and both have their rows and columns in the
+ * block triangular order (row_pos, col_pos). */
 static void fill_one(const struct tables *T, const double *pf, const double *pd, const double *chart,
                      int permuted, double *N, double *cf, double *at, double *ab)
 {
@@ -148,7 +149,10 @@ static void fill_one(const struct tables *T, const double *pf, const double *pd,
         i64 r = T->fill[3 * e], c = T->fill[3 * e + 1];
         double x = cf[T->fill[3 * e + 2]];
         if (permuted) r = T->row_pos[r];
-        if (c < nsq) at[nsq * (permuted ? T->col_pos[c] : c) + r] = x;
+        if (c < nsq) {
+            if (permuted) at[nsq * r + T->col_pos[c]] = x;   /* the transpose, column-major */
+            else at[nsq * c + r] = x;
+        }
         else ab[nb * r + (c - nsq)] = x;
     }
 }
@@ -364,28 +368,32 @@ void fel_solve(i64 k, const double *xf, const double *xd, const double *chart, c
         unsigned char *ref = refined + nb * b;
         status[b] = 0;
         fill_one(T, xf + 14 * b, xd + 14 * b, chart, 1, N, cf, at, ab);
-        /* the square block is block upper triangular in the permuted order: LU of each diagonal
-         * block alone (3 blocks of 88, 12, 3 for the shipped template: 62% of the flops of one
-         * LU of 103) */
+        /* the square block is block upper triangular in the permuted order, its transpose block
+         * lower triangular: LU of each diagonal block of the transpose alone (3 blocks of 88, 12,
+         * 3 for the shipped template: 62% of the flops of one LU of 103).  The transpose, as in
+         * numpy's solve of the transposed system: partial pivoting over the template's columns.
+         * (With the LU of the block itself and dgetrs 'T', the first chart lost the true root
+         * in 3.8% of 20 000 noise-free scenes instead of 2.8%, and 0.164% instead of 0.144% of
+         * 50 000 after all charts.) */
         for (i64 q = 0; q < T->nblk && !status[b]; q++) {
             li o = (li)T->blk_off[q], n = (li)(T->blk_off[q + 1] - T->blk_off[q]);
             L->getrf(&n, &n, at + o + nsq * o, &nsq, ipiv + o, &info);
             if (info != 0) status[b] = 1;
         }
         if (!status[b]) {
-            /* its transpose is block lower triangular: forward substitution by blocks for the
-             * |R| unit vectors (the R columns, at their permuted positions) */
+            /* forward substitution by blocks for the |R| unit vectors (the R columns, at their
+             * permuted positions) */
             memset(W, 0, sizeof(double) * nsq * nr);
             for (li j = 0; j < nr; j++) W[T->col_pos[T->ne + j] + nsq * j] = 1.0;
             for (i64 q = 0; q < T->nblk; q++) {
                 li o = (li)T->blk_off[q], n = (li)(T->blk_off[q + 1] - T->blk_off[q]);
                 double minus1 = -1.0, one1 = 1.0;
-                for (i64 p = 0; p < q; p++) {  /* minus (block (p, q))^T times the solved part p */
+                for (i64 p = 0; p < q; p++) {  /* minus block (q, p) of the transpose times part p */
                     li op = (li)T->blk_off[p], np_ = (li)(T->blk_off[p + 1] - T->blk_off[p]);
-                    L->gemm("T", "N", &n, &nr, &np_, &minus1, at + op + nsq * o, &nsq, W + op, &nsq, &one1,
+                    L->gemm("N", "N", &n, &nr, &np_, &minus1, at + o + nsq * op, &nsq, W + op, &nsq, &one1,
                             W + o, &nsq, 1, 1);
                 }
-                L->getrs("T", &n, &nr, at + o + nsq * o, &nsq, ipiv + o, W + o, &nsq, &info, 1);
+                L->getrs("N", &n, &nr, at + o + nsq * o, &nsq, ipiv + o, W + o, &nsq, &info, 1);
             }
             /* the normal forms NF = -W^T A_B (nr x nb, row-major: the column-major nb x nr matrix
              * -A_B^T W, A_B being stored row-major, both in the permuted row order), then the
