@@ -2,7 +2,7 @@
 #   make reproduce-tables   recompute the papers' tables into tables/reproduced/ (PROFILE=quick|full)
 #   make test               Macaulay2 TESTs (one process each), documentation examples, pytest
 #   make bench              strategies against plain elimination, as ratios
-#   make deps               Macaulay2, gfan, 4ti2 from Debian; the driver with its test extras
+#   make deps               Macaulay2, gfan, 4ti2, gcc from Debian; the driver with its test extras
 
 SHELL   := /bin/bash
 PYTHON  ?= python3
@@ -14,11 +14,13 @@ STAMP   := build/.deps-python
 
 deps: deps-system deps-python
 
+# gcc: the f+E+λ solver's C kernel (driver/fel_kernel.c) is compiled at first use
 deps-system:
-	@if ! command -v M2 >/dev/null || ! command -v gfan >/dev/null || ! command -v 4ti2-markov >/dev/null; then \
-	  echo "make deps: installing Macaulay2, gfan and 4ti2 from Debian ..."; \
+	@if ! command -v M2 >/dev/null || ! command -v gfan >/dev/null || ! command -v 4ti2-markov >/dev/null \
+	    || ! command -v cc >/dev/null; then \
+	  echo "make deps: installing Macaulay2, gfan, 4ti2 and gcc from Debian ..."; \
 	  $(SUDO) apt-get update -qq && \
-	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq macaulay2 gfan 4ti2 >/dev/null; \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq macaulay2 gfan 4ti2 gcc libc6-dev >/dev/null; \
 	fi
 
 deps-python: $(STAMP)
