@@ -74,6 +74,19 @@ RM_SPECS: dict[str, dict[str, Any]] = {
 }
 
 
+def seed_ranges(seeds: Any) -> str:
+    """Seeds as runs: [1, 2, 3, 5, 7, 8] -> "1-3, 5, 7-8" (anything else as given)."""
+    if not isinstance(seeds, list) or not all(isinstance(x, int) for x in seeds):
+        return str(seeds)
+    runs: list[list[int]] = []
+    for x in sorted(set(seeds)):
+        if runs and x == runs[-1][1] + 1:
+            runs[-1][1] = x
+        else:
+            runs.append([x, x])
+    return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in runs)
+
+
 def get_profile(name: str) -> Profile:
     if name not in PROFILES:
         raise DriverError(f"unknown profile {name!r}; expected one of {', '.join(PROFILES)}")
@@ -711,7 +724,7 @@ def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]],
             "| table | ✓ | ✗ | not computed | profile | date |", "|---|---|---|---|---|---|"]
     text += [rows[k] for k in sorted(rows)]
     text += ["", f"Last run ({paper}): commit `{prov['git_commit']}`, Macaulay2 {prov['m2_version']}, "
-             f"{prov['gfan_version']}, seeds {prov['seeds']}. Each table page has its own provenance.", ""]
+             f"{prov['gfan_version']}, seeds {seed_ranges(prov['seeds'])}. Each table page has its own provenance.", ""]
     parts = sorted(d.name for d in out_dir.iterdir() if d.is_dir() and (d / "README.md").exists())
     if parts:
         text += ["Reports of parts of a profile (`avdriver reproduce --only ...`), each in a folder of its own:", ""]

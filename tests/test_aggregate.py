@@ -113,3 +113,10 @@ def test_a_change_of_one_papers_code_leaves_the_others_results_current(tmp_path,
         assert st.get(rm_spec).code == pv.code_version("rm") and st.get(other).code == "older"
         (fake / "driver" / "minimal.py").write_text("# the solver changed again\n")
         assert rp.assemble("rm", [rm_spec, other], st)[0]["n2"] == {"1": {"num_gens": 11, "conjecture6": 11}}
+
+
+def test_seed_ranges():
+    from driver.reproduce import seed_ranges
+    assert seed_ranges([3, 1, 2, 5, 7, 8]) == "1-3, 5, 7-8"
+    assert seed_ranges(list(range(1, 501))) == "1-500"
+    assert seed_ranges([4]) == "4" and seed_ranges(None) == "None"
