@@ -339,8 +339,12 @@ def _kernel(backend: str) -> Any:
         return None
     kernel = felkernel.load()
     if kernel is None and backend == "c":
+        lapack = felkernel.numpy_lapack()
+        if lapack is None:
+            raise SolverInputError("backend 'c': numpy's LAPACK was not found among the loaded libraries "
+                                   "(the kernel calls it); use backend 'numpy'")
         try:
-            felkernel.build()
+            felkernel.build(int64=lapack.int64)
         except felkernel.KernelBuildError as e:
             raise SolverInputError(f"backend 'c': the C kernel cannot be built: {e}") from e
         raise SolverInputError("backend 'c': the C kernel was built but cannot be loaded")
@@ -350,72 +354,37 @@ def _kernel(backend: str) -> Any:
 def _block_triangular(pattern: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For the nonzero pattern (n x n, bool) of a structurally nonsingular matrix: positions of the
     rows and of the columns, and block offsets, that make it block upper triangular with
-    irreducible diagonal blocks (a perfect matching by augmenting paths, then the strongly
-    connected components of the column graph by Tarjan's algorithm, sinks last).  Written here
-    because it is needed once per template, on a 103 x 103 pattern, and the library that has it
-    (scipy.sparse.csgraph) is not otherwise a dependency."""
+    irreducible diagonal blocks (Dulmage-Mendelsohn): a perfect matching puts a nonzero on the
+    diagonal, the strong components of the column graph (c -> c' when the row matched to c has
+    an entry in column c') are the blocks, in a topological order of their condensation."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
     n = pattern.shape[0]
-    cols_of = [np.flatnonzero(pattern[r]) for r in range(n)]
-    row_of = np.full(n, -1)
-    for r0 in range(n):   # augmenting path from row r0 (depth-first, iterative)
-        seen, parent, stack, end = np.zeros(n, dtype=bool), {}, [r0], -1
-        while stack and end < 0:
-            r = stack.pop()
-            for c in cols_of[r]:
-                if not seen[c]:
-                    seen[c], parent[c] = True, r
-                    if row_of[c] < 0:
-                        end = c
-                        break
-                    stack.append(row_of[c])
-        if end < 0:
-            raise ValueError("the template's square block is structurally singular")
-        c = end
-        while True:   # flip the path back to r0
-            r = parent[c]
-            prev = next((c2 for c2 in range(n) if row_of[c2] == r), -1)
-            row_of[c] = r
-            if r == r0:
-                break
-            c = prev
-    # column graph: c -> c' when the row matched to c has an entry in column c'
-    adj = [cols_of[row_of[c]] for c in range(n)]
-    index, low, on, comps, stack, counter = [-1] * n, [0] * n, [False] * n, [], [], [0]
-    for v0 in range(n):
-        if index[v0] >= 0:
-            continue
-        work = [(v0, 0)]
-        while work:
-            v, i = work.pop()
-            if i == 0:
-                index[v] = low[v] = counter[0]
-                counter[0] += 1
-                stack.append(v)
-                on[v] = True
-            if i < len(adj[v]):
-                work.append((v, i + 1))
-                w = adj[v][i]
-                if index[w] < 0:
-                    work.append((w, 0))
-                elif on[w]:
-                    low[v] = min(low[v], index[w])
-                continue
-            if low[v] == index[v]:
-                comp = []
-                while True:
-                    w = stack.pop()
-                    on[w] = False
-                    comp.append(w)
-                    if w == v:
-                        break
-                comps.append(sorted(comp))
-            if work:
-                u = work[-1][0]
-                low[u] = min(low[u], low[v])
+    col_of_row = maximum_bipartite_matching(csr_matrix(pattern), perm_type="column")
+    if np.any(col_of_row < 0):
+        raise ValueError("the template's square block is structurally singular")
+    row_of = np.argsort(col_of_row)                      # the row matched to each column
+    graph = csr_matrix(pattern[row_of])                  # row c: the columns c points to
+    ncomp, label = connected_components(graph, directed=True, connection="strong")
+    # the condensation's edges, then Kahn's order (a block before every block it points to)
+    src, dst = np.nonzero(pattern[row_of])
+    edges = {(a, b) for a, b in zip(label[src].tolist(), label[dst].tolist()) if a != b}
+    indegree = np.bincount([b for _, b in edges], minlength=ncomp)
+    out: list[list[int]] = [[] for _ in range(ncomp)]
+    for a, b in edges:
+        out[a].append(b)
+    ready, order = [q for q in range(ncomp) if indegree[q] == 0], []
+    while ready:
+        q = ready.pop()
+        order.append(q)
+        for b in out[q]:
+            indegree[b] -= 1
+            if indegree[b] == 0:
+                ready.append(b)
     col_pos, row_pos, offsets = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), [0]
-    for comp in reversed(comps):  # Tarjan finds sinks first; upper triangular puts them last
-        for k, c in enumerate(comp):
-            col_pos[c] = row_pos[row_of[c]] = offsets[-1] + k
+    for q in order:
+        comp = np.flatnonzero(label == q)
+        col_pos[comp] = row_pos[row_of[comp]] = offsets[-1] + np.arange(len(comp))
         offsets.append(offsets[-1] + len(comp))
     return row_pos, col_pos, np.array(offsets, dtype=np.int64)
 

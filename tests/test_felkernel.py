@@ -126,7 +126,7 @@ def test_kernel_flags_a_singular_template(kernel):
     assert np.all(np.isfinite(out["residual"][[0, 2]]).any(axis=1))
 
 
-def test_unknown_backend_and_missing_compiler(monkeypatch, tmp_path):
+def test_unknown_backend_missing_compiler_and_missing_lapack(monkeypatch, tmp_path):
     xf, xd, _ = paper_scenes(2, 1)
     with pytest.raises(SolverInputError, match="unknown backend 'fortran'"):
         solve_batch(xf, xd, backend="fortran")
@@ -137,6 +137,9 @@ def test_unknown_backend_and_missing_compiler(monkeypatch, tmp_path):
         solve_batch(xf, xd, backend="c")
     out = solve_batch(xf, xd)   # auto falls back to numpy, and says so
     assert out["backend"] == "numpy" and not out["failed"].any()
+    monkeypatch.setattr(felkernel, "numpy_lapack", lambda: None)
+    with pytest.raises(SolverInputError, match="numpy's LAPACK was not found"):
+        solve_batch(xf, xd, backend="c")
 
 
 def test_build_is_cached_and_compiler_errors_are_reported(monkeypatch, tmp_path):
