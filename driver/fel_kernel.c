@@ -85,7 +85,7 @@ struct tables {
 };
 
 /* One instance: the 7x12 data matrix, its null space N (times the chart, if any), the generators'
- * coefficients cf in (g1..g4, 1) (each term expanded exactly as a product of linear forms), and
+ * coefficients cf in (g1..g4, 1) (exactly, from the grouped terms), and
  * the template filled from them: at (nsq x nsq, column-major) is the square block over the
  * columns E | R, ab (nrow x nb, row-major) the block over the columns B; if `permuted`, at is the
  * transpose of the square block (column-major) and both have their rows and columns in the
