@@ -176,3 +176,18 @@ def test_term_groups_rebuild_every_generator():
         want = Counter({tuple(j for j, k in enumerate(e) for _ in range(k)): c for c, e in terms})
         assert r == want
     assert len(groups) < len(tpl.term_coef) and np.all(groups[:, 1] == np.array(tpl.degrees)[groups[:, 0]] - 2)
+
+
+def test_kernel_built_but_not_loadable_and_unsupported_templates(monkeypatch):
+    import dataclasses
+    from types import SimpleNamespace
+    xf, xd, _ = paper_scenes(2, 1)
+    monkeypatch.setattr(felkernel, "load", lambda: None)   # a compiler and LAPACK, but no kernel
+    with pytest.raises(SolverInputError, match="built but cannot be loaded"):
+        solve_batch(xf, xd, backend="c")
+    tpl = load_template()
+    with pytest.raises(ValueError, match="must be square, got 102 x 103"):
+        mm._kernel_tables(dataclasses.replace(tpl, rows=tpl.rows[:-1]))
+    quintic = SimpleNamespace(generators=[[(1.0, (5,) + (0,) * 11)]], degrees=[5])
+    with pytest.raises(ValueError, match="degree 2, 3 or 4, not 5"):
+        mm._term_groups(quintic)
