@@ -140,6 +140,9 @@ def validate(spec: Any) -> dict[str, Any]:
                               or not spec["timeout"] > 0):
         raise DriverError(f"malformed spec: field 'timeout' must be a positive number of seconds, "
                           f"got {spec['timeout']!r}")
+    if kind == "fel":  # its scene model and options, before a worker gets it
+        from .feljobs import check_fel_spec
+        check_fel_spec(spec)
     check_spec(spec)
     return spec
 
