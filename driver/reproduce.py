@@ -44,11 +44,16 @@ PAPERS: dict[str, tuple[str, list[tuple[str, str]]]] = {
     "fel": ("", [("dv-solver", "")]),
 }
 
-#: the f+E+λ experiments (numpy jobs): jobs of ``count`` scenes per scenario
+#: the f+E+λ experiments (numpy jobs): per scene reading (driver.scenes.SCENE_MODELS; the first is
+#: the one the cells compare), ``jobs`` jobs of ``count`` scenes per scenario, and the sideways
+#: sweep (driver.felreport.SIDEWAYS_GRID) with one job of ``sweep_count`` scenes per point
 FEL_SPECS: dict[str, dict[str, Any]] = {
-    "quick": {"scenarios": ["noise-free", "noise", "sideways"], "jobs": 20, "count": 1000},
-    "full": {"scenarios": ["noise-free", "noise", "sideways"], "jobs": 500, "count": 1000},
+    "quick": {"scenarios": ["noise-free", "noise", "sideways"], "jobs": 20, "count": 1000,
+              "readings": ["random-point", "random-point-from-centre", "centre"], "sweep_count": 5000},
+    "full": {"scenarios": ["noise-free", "noise", "sideways"], "jobs": 500, "count": 1000,
+             "readings": ["random-point", "random-point-from-centre", "centre"], "sweep_count": 20000},
 }
+SWEEP_SEED = 1  # every point of the sideways sweep draws its scenes from this seed
 
 #: per paper and profile: the M2 spec
 RM_SPECS: dict[str, dict[str, Any]] = {
@@ -269,9 +274,13 @@ def write_tropical_fans(path: Path, specs: list[dict[str, Any]], store: Store, p
 
 
 def fel_jobs(profile: str) -> list[dict[str, Any]]:
+    """Every reading's scenario jobs (its name in "scene"), then the sideways sweep (a dict there)."""
+    from .felreport import sweep_points
     cfg = FEL_SPECS[get_profile(profile).name]
-    return [{"kind": "fel", "scenario": sc, "seed": seed, "count": cfg["count"]}
-            for sc in cfg["scenarios"] for seed in range(1, cfg["jobs"] + 1)]
+    jobs = [{"kind": "fel", "scenario": sc, "seed": seed, "count": cfg["count"], "scene": reading}
+            for reading in cfg["readings"] for sc in cfg["scenarios"] for seed in range(1, cfg["jobs"] + 1)]
+    return jobs + [{"kind": "fel", "scenario": "sideways", "seed": SWEEP_SEED, "count": cfg["sweep_count"],
+                    "scene": {"base": cfg["readings"][0], **point}} for point in sweep_points()]
 
 
 def paper_jobs(paper: str, profile: str, only: tuple[str, ...] = ()) -> list[dict[str, Any]]:
@@ -356,15 +365,8 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
                 row.setdefault("deg_Xu_sections", {})[str(spec["seed"])] = rec.result["deg_Xu_section"]
         return computed, (list(main["seeds"]) if main is not None else sorted({s["seed"] for s in specs if "seed" in s}))
     if paper == "fel":
-        from .feljobs import aggregate
-        by: dict[str, list[dict[str, Any]]] = {}
-        fel_seeds: set[int] = set()
-        for spec in specs:
-            rec = store.get(spec)
-            if current(rec, spec):
-                by.setdefault(spec["scenario"].replace("-", "_"), []).append(rec.result)
-                fel_seeds.add(spec["seed"])
-        return {k: aggregate(v) for k, v in by.items()}, sorted(fel_seeds)
+        return assemble_fel(specs, lambda spec: (lambda rec: rec.result if current(rec, spec) else None)(
+            store.get(spec)))
     computed: dict[str, Any] = {}
     seeds: set[int] = set()
     classes: dict[int, list[tuple[dict[str, Any], Any]]] = {}
@@ -391,6 +393,37 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
             computed.setdefault("section4", {}).setdefault(str(spec["seed"]), {}).update(rec.result)
     if classes:
         computed.setdefault("interp", {}).update(assemble_classes(classes))
+    return computed, sorted(seeds)
+
+
+def assemble_fel(specs: list[dict[str, Any]], result_of) -> tuple[dict[str, Any], list[int]]:
+    """The fel sweep's results: per reading and scenario the summed histograms
+    (``readings/<name>/<scenario>``), the default reading's (the first of the specs) also at the
+    top level, where the cells of Tables 5-10 look; and one entry per point of the sideways sweep."""
+    from .feljobs import aggregate
+    by: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    points: list[dict[str, Any]] = []
+    seeds: set[int] = set()
+    default = next((s["scene"] for s in specs if isinstance(s.get("scene"), str)), None)
+    for spec in specs:
+        res = result_of(spec)
+        if res is None:
+            continue
+        if isinstance(spec.get("scene"), dict):
+            params = {k: v for k, v in spec["scene"].items() if k != "base"}
+            points.append({"params": params, "scene": spec["scene"], "seed": spec["seed"], "n": res["count"],
+                           "real_roots_counts": res["real_roots"], "positive_f_counts": res["positive_f"]})
+            continue
+        by.setdefault(spec.get("scene", "random-point"), {}).setdefault(
+            spec["scenario"].replace("-", "_"), []).append(res)
+        seeds.add(spec["seed"])
+    readings = {name: {sc: aggregate(v) for sc, v in scs.items()} for name, scs in by.items()}
+    computed: dict[str, Any] = dict(readings.get(default, {}))
+    if readings:
+        computed["readings"] = readings
+        computed["default_reading"] = default
+    if points:
+        computed["sideways_sweep"] = points
     return computed, sorted(seeds)
 
 
@@ -492,9 +525,8 @@ def report(paper: str, profile_name: str, out_dir: Path, command: str, *,
         append_betti_tables(out_dir / "rm-results.md", computed)
         append_conjecture6(out_dir / "rm-table2.md", computed)
     if paper == "fel":
-        from .figures import append_figures, write_figures
-        append_stability(out_dir / "dv-solver.md", computed)
-        append_figures(out_dir / "dv-solver.md", write_figures(computed, out_dir))
+        from .felreport import append_fel_sections
+        append_fel_sections(out_dir, computed, load_table(PAPER_DIR / "dv-solver.json", ""), prov)
     write_summary(out_dir, paper, summary, prov, failed)
     return summary
 
@@ -509,39 +541,6 @@ def reproduce(paper: str, profile_name: str, out_dir: Path, timeout: float, comm
     run(paper, profile_name, store_path=store_path, scheduler=scheduler, workers=workers,
         batch_size=batch_size, timeout=timeout, memory_mb=memory_mb, progress=progress, only=only, log=log)
     return report(paper, profile_name, out_dir, command, store_path=store_path, only=only, log=log)
-
-
-def median_bin(hist: dict[str, int]) -> str:
-    """The bin (log10 relative error, bins of 0.5; "99" = no root) holding the median."""
-    items = sorted((float(k), c) for k, c in hist.items())
-    half, run = sum(c for _, c in items) / 2, 0
-    for k, c in items:
-        run += c
-        if run >= half:
-            return "no root" if k == 99 else f"[{k:g}, {k + 0.5:g})"
-    return "-"
-
-
-def append_stability(page: Path, computed: dict[str, Any]) -> None:
-    """Per scenario: instances flagged (degenerate data, singular template), left unstable after
-    every chart, without a real root within 1e-6 of the true λ, and the median errors."""
-    lines = ["", "## Stability of the solver", "",
-             "| scenario | scenes | flagged | unstable | no root within 1e-6 of λ | median log10 error of λ | of f | solver code |",
-             "|---|---|---|---|---|---|---|---|"]
-    for key, agg in sorted(computed.items()):
-        if not isinstance(agg, dict) or "n" not in agg:
-            continue
-        n = agg["n"]
-        lines.append(f"| {key.replace('_', '-')} | {n} | {agg['failed']} | {agg.get('unstable', 0)} | "
-                     f"{agg['no_close_root']} ({100 * agg['no_close_root'] / n:.3f}%) | "
-                     f"{median_bin(agg['log10_err_lam_counts'])} | {median_bin(agg['log10_err_f_counts'])} | "
-                     f"{', '.join(agg.get('backends', ['numpy']))} |")
-    lines += ["", "With noise the true λ is not a root, so the three columns before the last measure the noise "
-              "there.  Solver code: c is the compiled kernel (driver/fel_kernel.c), numpy the fallback "
-              "(driver/minimal.py, backend).", ""]
-    text = page.read_text()
-    page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n\n## Provenance", 1)
-                    if "## Provenance" in text else text + "\n".join(lines))
 
 
 def betti_table_text(betti: dict[str, Any]) -> str:

@@ -25,7 +25,7 @@ def test_no_noise_free_data_no_figures(tmp_path):
 
 
 def test_stability_section(tmp_path):
-    from driver.reproduce import append_stability, median_bin
+    from driver.felreport import append_stability, median_bin
     assert median_bin({"-12": 6, "-11.5": 3, "99": 1}) == "[-12, -11.5)"
     assert median_bin({"-12": 1, "99": 3}) == "no root"
     md = tmp_path / "dv-solver.md"
