@@ -73,8 +73,15 @@ randomCameras = method(Options => {CoefficientRing => QQ, Height => 20, Seed => 
 randomCameras ZZ := List => o -> n -> (
     if n < 2 then error("randomCameras: expected n >= 2 cameras, got " | toString n);
     kk := o.CoefficientRing;
-    if not (kk === QQ or isFinitePrimeField kk) then
+    if not (instance(kk, Ring) and (kk === QQ or isFinitePrimeField kk)) then
         error("randomCameras: expected CoefficientRing QQ or ZZ/p, got " | toString kk);
+    -- checked here: M2's random with Height 0 ends the session (a floating point exception)
+    if not (instance(o.Height, ZZ) and o.Height > 0) then
+        error("randomCameras: expected Height a positive integer, got " | toString o.Height);
+    if not (instance(o.MaxAttempts, ZZ) and o.MaxAttempts > 0) then
+        error("randomCameras: expected MaxAttempts a positive integer, got " | toString o.MaxAttempts);
+    if not (o.Seed === null or instance(o.Seed, ZZ)) then
+        error("randomCameras: expected Seed an integer (or null), got " | toString o.Seed);
     if o.Seed =!= null then setRandomSeed o.Seed;
     for t to o.MaxAttempts - 1 do (
         A := apply(n, i -> if kk === QQ then sub(random(ZZ^3, ZZ^4, Height => o.Height), QQ) else random(kk^3, kk^4));

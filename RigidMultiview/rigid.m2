@@ -49,7 +49,11 @@ distanceRing = memoize (kk -> (x := local X; y := local Y; kk(monoid[x_0 .. x_3,
 distanceConstraint = method(Options => {CoefficientRing => QQ})
 distanceConstraint ZZ := RingElement => o -> d2 -> distanceConstraint(d2 / 1, o)
 distanceConstraint QQ := RingElement => o -> d2 -> (
-    T := distanceRing o.CoefficientRing;
+    if d2 <= 0 then error("distanceConstraint: expected a positive squared distance, got " | toString d2);
+    kk := o.CoefficientRing;
+    if not (instance(kk, Ring) and (kk === QQ or isFinitePrimeField kk)) then
+        error("distanceConstraint: expected CoefficientRing QQ or ZZ/p, got " | toString kk);
+    T := distanceRing kk;
     X := take(gens T, 4); Y := drop(gens T, 4);
     sum(3, i -> (X#i * Y#3 - Y#i * X#3)^2) - d2 * X#3^2 * Y#3^2)
 
@@ -73,17 +77,23 @@ constraintBidegree = (fn, Q, requireIrreducible) -> (
 
 -- Q as a polynomial over kk in a ring we control
 constraintOver = (fn, Q, kk) -> (
-    if Q === null then return distanceConstraint(1, CoefficientRing => kk);
+    if Q === null then (
+        -- the default is checked like any constraint: over ZZ/2 it is a perfect square
+        if char kk == 2 then error(fn | ": over ZZ/2 the distance constraint (4) is a perfect square, so "
+            | "Theorem 10 does not apply; use QQ or ZZ/p with p odd");
+        Q = distanceConstraint(1, CoefficientRing => kk));
     constraintBidegree(fn, Q, true);
     T := distanceRing kk;
     c := coefficientRing ring Q;
     if c === kk or c === ZZ or (c === QQ and kk === QQ) then (map(T, ring Q, gens T)) Q
     else if c === QQ then (
         -- over ZZ/p: clear denominators (a constraint is defined up to a scalar)
-        d := lcm apply(flatten entries last coefficients Q, x -> denominator x);
-        Qz := sub(d * Q, ZZ(monoid ring Q));
-        if Qz % char kk == 0 then error(fn | ": the Constraint vanishes modulo " | toString char kk);
-        (map(T, ring Qz, gens T)) Qz)
+        -- (a ring map QQ[..] -> ZZ/p[..] does not exist, so the terms are rebuilt one by one)
+        terms' := listForm Q;
+        d := lcm apply(terms', t -> denominator last t);
+        Qp := sum(terms', t -> lift(d * last t, ZZ) * T_(first t));
+        if Qp == 0 then error(fn | ": the Constraint vanishes modulo " | toString char kk);
+        Qp)
     else error(fn | ": the Constraint has coefficients in " | toString c | "; expected QQ or " | toString kk))
 
 -- the sparse normal form: (N, {M_i}, {A'_i})
@@ -126,8 +136,10 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     if not member(o.Strategy, rigidStrategies) then
         error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"TwoStage\", \"Triples\", \"Sparse\" or \"Eliminate\"");
     kk := if o.CoefficientRing === null then ring first A else o.CoefficientRing;
-    if not (kk === QQ or isFinitePrimeField kk) then
+    if not (instance(kk, Ring) and (kk === QQ or isFinitePrimeField kk)) then
         error(fn | ": expected CoefficientRing QQ or ZZ/p, got " | toString kk);
+    if not member(o.GroebnerStrategy, {null, "F4", "MGB"}) then
+        error(fn | ": unknown GroebnerStrategy " | toString o.GroebnerStrategy | "; expected null (M2's gb), \"F4\" or \"MGB\"");
     A = apply(A, a -> cameraOver(fn, a, kk));
     checkGeneralPosition(fn, A);
     Q := constraintOver(fn, o.Constraint, kk);

@@ -331,3 +331,17 @@ assert(coefficientRing ring J === QQ and numgens J == 177);
 assert(J.cache#"rigidCertificate"#"codim" == 7 and #J.cache#"rigidCertificate"#"checks" == 3);
 assert(all(J.cache#"rigidCertificate"#"checks", c -> c#1));
 ///
+
+-- a constraint over QQ with cameras over ZZ/p (the recommended setting): its denominators are
+-- cleared and it is reduced mod p, in rigidMultiviewIdeal and octicGenerators alike
+TEST ///
+A = take(randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003), 2);
+J = rigidMultiviewIdeal(A, Constraint => distanceConstraint 2);
+assert(J == rigidMultiviewIdeal(A, Constraint => distanceConstraint(2, CoefficientRing => ZZ/32003)));
+assert(J == rigidMultiviewIdeal(A, Constraint => (1/3) * distanceConstraint 2));
+assert(J != rigidMultiviewIdeal A);
+assert(numgens J == 11 and codim J == 3);
+B = randomCameras(3, Seed => 1, CoefficientRing => ZZ/32003);
+O = octicGenerators(B, Constraint => distanceConstraint(7/2));
+assert((O' = octicGenerators(B, Constraint => distanceConstraint(7/2, CoefficientRing => ZZ/32003)); #O == #O' and all(O, O', (a, b) -> a * leadCoefficient b == b * leadCoefficient a and a != 0)));
+///

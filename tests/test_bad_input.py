@@ -53,6 +53,19 @@ RM_BAD_INPUT = [
     ("rigidMultiviewIdeal(A, Constraint => a_0 + a_1)", "both X and Y"),
     ("sixteenOctics A", "needs n >= 3"),
     ("epipole(A, 1, 1)", "two distinct camera indices"),
+    # each of these crashed M2, failed deep inside or named the wrong thing before (issue 21)
+    ("randomCameras(3, Height => 0)", "expected Height a positive integer"),
+    ("randomCameras(3, MaxAttempts => -5)", "expected MaxAttempts a positive integer"),
+    ("randomCameras(3, CoefficientRing => RR)", "expected CoefficientRing QQ or ZZ/p"),
+    ("randomCameras(3, Seed => 1.5)", "expected Seed an integer"),
+    ("distanceConstraint 0", "expected a positive squared distance"),
+    ("distanceConstraint(-1)", "expected a positive squared distance"),
+    ("distanceConstraint(1, CoefficientRing => RR)", "expected CoefficientRing QQ or ZZ/p"),
+    ("rigidMultiviewIdeal(A, CoefficientRing => RR)", "expected CoefficientRing QQ or ZZ/p"),
+    ('rigidMultiviewIdeal(A, GroebnerStrategy => "Bogus")', "unknown GroebnerStrategy"),
+    ("rigidMultiviewIdeal randomCameras(2, CoefficientRing => ZZ/2, Seed => 1)", "perfect square"),
+    ("rigidMultiviewIdeal(randomCameras(2, CoefficientRing => ZZ/3, Seed => 1), Constraint => 3 * distanceConstraint 1)",
+     "vanishes modulo 3"),
 ]
 
 CASES = [("DistortionVarieties", c, m) for c, m in DV_BAD_INPUT] + [("RigidMultiview", c, m) for c, m in RM_BAD_INPUT]
