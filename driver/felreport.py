@@ -39,6 +39,33 @@ SIDEWAYS_GRID: dict[str, list[Any]] = {
 }
 
 
+#: the noise scenario at these pixel scales (pixels per unit of image coordinates), one job each
+PIXEL_SCALES: list[float] = [500.0, 700.0, 1000.0, 1500.0, 2000.0, 3000.0]
+
+
+def pixel_points() -> list[dict[str, Any]]:
+    return [{"pixels_per_unit": v} for v in PIXEL_SCALES]
+
+
+def pixel_lines(computed: dict[str, Any], paper: dict[str, dict[int, float]]) -> list[str]:
+    """Tables 7 and 8 against the pixel scale of the σ = 2 px noise (the paper gives none)."""
+    points = sorted(computed.get("pixel_sweep", []), key=lambda p: p["params"]["pixels_per_unit"])
+    if not points:
+        return []
+    n = min(p["n"] for p in points)
+    f7, f8 = sampling_floor(paper["Table7"], n), sampling_floor(paper["Table8"], n)
+    lines = ["### The pixel scale of the noise (Tables 7, 8)", "",
+             "The paper adds Gaussian noise of σ = 2 pixels without saying how many pixels a unit of image "
+             "coordinates is; the noise scenario of the default reading at other scales, one job each "
+             f"(sampling floor at {n} scenes: Table 7 {f7[0]:.4f}, Table 8 {f8[0]:.4f}):", "",
+             "| pixels per unit | σ in image units | scenes | TVD Table 7 | TVD Table 8 |", "|---|---|---|---|---|"]
+    for p in points:
+        v = p["params"]["pixels_per_unit"]
+        lines.append(f"| {v:g} | {2 / v:.2g} | {p['n']} | {tvd(p['real_roots_counts'], paper['Table7']):.4f} | "
+                     f"{tvd(p['positive_f_counts'], paper['Table8']):.4f} |")
+    return lines + [""]
+
+
 def sweep_points() -> list[dict[str, Any]]:
     """The sideways sweep's points: scene-model parameter dicts (every combination of SIDEWAYS_GRID)."""
     keys = list(SIDEWAYS_GRID)
@@ -87,14 +114,20 @@ def odd_share(counts: dict[str, int] | dict[int, float]) -> float:
     return sum(v for k, v in counts.items() if int(k) % 2) / total if total else 0.0
 
 
+def _z(ours: np.ndarray, p: np.ndarray, n: int, n_paper: int) -> np.ndarray:
+    """Two-proportion z statistics (pooled standard error) of ours (n scenes) against the paper's."""
+    pooled = (ours * n + p * n_paper) / (n + n_paper)
+    se = np.sqrt(np.maximum(pooled * (1 - pooled), 1e-300) * (1 / max(n, 1) + 1 / n_paper))
+    return (ours - p) / se
+
+
 def deviations(counts: dict[str, int], paper: dict[int, float], n_paper: int = 500000,
                top: int = 3) -> list[tuple[int, float, float, float]]:
     """The ``top`` counts farthest from the paper in standard errors of the difference of two
     sample proportions: (count, ours %, paper %, z)."""
     ours, p, n = _vectors(counts, paper)
     keys = sorted(set(paper) | {int(k) for k, v in counts.items() if v})
-    se = np.sqrt(np.maximum(p * (1 - p), 1e-12) * (1 / max(n, 1) + 1 / n_paper))
-    z = (ours - p) / se
+    z = _z(ours, p, n, n_paper)
     order = np.argsort(-np.abs(z))[:top]
     return [(keys[i], 100 * ours[i], 100 * p[i], float(z[i])) for i in order]
 
@@ -117,12 +150,10 @@ def readings_rows(computed: dict[str, Any], paper: dict[str, dict[int, float]], 
 
 
 def cell_z(counts: dict[str, int], paper: dict[int, float], k: int, n_paper: int = 500000) -> tuple[float, float, float]:
-    """One count's (ours %, paper %, z): z the difference in standard errors of two sample proportions."""
+    """One count's (ours %, paper %, z)."""
     ours, p, n = _vectors(counts, paper)
-    keys = sorted(set(paper) | {int(c) for c, v in counts.items() if v})
-    i = keys.index(k)
-    se = np.sqrt(max(p[i] * (1 - p[i]), 1e-12) * (1 / max(n, 1) + 1 / n_paper))
-    return 100 * ours[i], 100 * p[i], float((ours[i] - p[i]) / se)
+    i = sorted(set(paper) | {int(c) for c, v in counts.items() if v}).index(k)
+    return 100 * ours[i], 100 * p[i], float(_z(ours[i:i + 1], p[i:i + 1], n, n_paper)[0])
 
 
 #: the counts of Tables 5 and 7 that came out low with the centre reading at 500 000 scenes
@@ -171,6 +202,7 @@ def readings_section(computed: dict[str, Any], table: PaperTable, default: str, 
                      f"{r['floor95']:.4f} | {r['tvd'] / r['floor']:.1f} | {dev} |")
     lines.append("")
     lines += low_counts_lines(computed, paper, default)
+    lines += pixel_lines(computed, paper)
     if pictures:
         lines += ["Our histograms (each reading) over the paper's:", ""]
         lines += [f"![{p.stem}]({p.name})" for p in pictures]
@@ -195,7 +227,7 @@ def write_overlays(computed: dict[str, Any], table: PaperTable, out_dir: Path, d
                    if scenario in by]
         if not present:
             continue
-        fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
         for ax, (tname, key) in zip(axes, tables):
             ph = paper[tname]
             xs = sorted(ph)
@@ -206,11 +238,13 @@ def write_overlays(computed: dict[str, Any], table: PaperTable, out_dir: Path, d
                 ks = sorted(set(xs) | {int(k) for k, v in counts.items() if v})
                 d = tvd(counts, ph)
                 ax.plot(ks, [100 * counts.get(str(k), 0) / agg["n"] for k in ks], marker=marker, ls="-", lw=1,
-                        ms=4, color=color, label=f"{name} ({agg['n']}, TVD {d:.3f})")
+                        ms=5, mfc="none", color=color, label=f"{name} (n = {agg['n']}, TVD {d:.3f})")
             ax.set_title(f"{tname}: {WHAT[key]}", fontsize=10)
             ax.set_xlabel("number of solutions")
             ax.set_ylabel("% of scenes")
-            ax.legend(fontsize=8)
+            ax.set_xticks(range(0, max(xs) + 2, 2))
+            ax.set_ylim(0, 1.55 * max(ph.values()))      # headroom: the legend above the histograms
+            ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
         fig.suptitle(f"f+E+λ, {scenario.replace('_', '-')} scenes: our readings over the paper's histograms")
         fig.tight_layout()
         path = out_dir / f"dv-solver-{scenario.replace('_', '-')}.png"
