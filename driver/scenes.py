@@ -2,9 +2,8 @@
 
 What the paper states, and is fixed here:
 
-* 3D points uniform in the cube [-10, 10]^3 (the paper places 100 points per scene; a minimal
-  sample is 7 of them, so each scene draws its own 7 points); scenes with a point behind a
-  camera are redrawn ("feasible poses").
+* 3D points uniform in the cube [-10, 10]^3, a new scene (points and cameras) for every instance;
+  a scene with a point behind a camera is redrawn ("feasible poses").
 * The left camera has focal length f uniform in [0.5, 2.5], the right one focal length 1; image
   coordinates are in units of the focal length of the camera with f = 1 (no principal point
   offset, square pixels).
@@ -17,6 +16,10 @@ What the paper states, and is fixed here:
 
 What the paper leaves open is a :class:`SceneModel` (every fel job records the one it used):
 
+* ``points`` -- the number of scene points (the paper: 100) that must all lie in front of both
+  cameras for a pose to count as feasible; the 7 correspondences are 7 of them.  With 7, only
+  the sample itself is checked, and poses that would put some of the 100 points behind a camera
+  are kept.
 * ``spread`` -- where each camera looks: its optical axis passes through a point uniform in
   [-spread, spread]^3, drawn per camera (0: exactly the centre of the scene).  The paper: "the
   orientations and positions of the cameras were selected at random so as to look at the scene
@@ -34,22 +37,25 @@ What the paper leaves open is a :class:`SceneModel` (every fel job records the o
   ``perturbation_deg`` about a uniform axis, one per camera.  The first camera is placed as in
   the general scenario (``spread``, ``distance``).
 
-Our reading (the default, :data:`DEFAULT_SCENE`, named "random-point"): each camera looks at its
-own random point of the scene cube (spread 10) from 20-40 units away from that point, 1000 px per
-unit, and for the sideways pair a lateral baseline of length uniform in [2, 10] perturbed on the
-right.  This is our reading of the paper's words, not a choice the paper states; it was selected
-by measurement.  At 20 000 noise-free scenes the total variation distance (TVD) of our histogram
-of positive focal lengths to Table 6 is 0.011 with this reading against 0.116 with the cameras
-aimed exactly at the centre (sampling noise alone: 0.008 on average), and with noise Table 8
-0.014 against 0.112; Tables 5 and 7 fit either reading (0.007-0.009).  The report
+Our reading (the default, :data:`DEFAULT_SCENE`, named "random-point"): the paper's 100 points,
+all in front of both cameras; each camera looks at its own random point of the scene cube (spread
+10) from 20-40 units away from that point; 1000 px per unit; for the sideways pair a lateral
+baseline of length uniform in [2, 10], perturbed on the right.  This is our reading of the
+paper's words, not a choice the paper states, selected by measurement: at 20 000 noise-free
+scenes the total variation distance (TVD) of our histogram of positive focal lengths to Table 6
+was 0.011 with the cameras aimed at random points against 0.116 with the cameras aimed exactly at
+the centre (sampling noise alone: 0.008 on average), and with noise (Table 8) 0.014 against
+0.112; checking all 100 points instead of the 7 of the sample lowered the TVD to Tables 5 and 6
+further (0.0046 and 0.0077 at 100 000 scenes, against 0.0074 and 0.0091 at 500 000 with 7).  The report
 (tables/reproduced/dv-solver.md, "Scene readings side by side") shows every named reading against
-Tables 5-10 at the profile's number of scenes, with the sampling floor.  The other named readings
-(:data:`SCENE_MODELS`): "centre" (spread 0: the camera looks at the centre, the reading of the
-code before this model) and "random-point-from-centre" (the 20-40 units measured from the centre
-of the scene, the paper's words taken literally, the axis through a random point).  The sideways
-scenario's parameters are examined by a sweep (tables/reproduced/dv-sideways-sweep.md).  The roll
-of the second sideways camera equals the first's: another roll about the common axis rotates the
-right image about its principal point, a symmetry of the problem (measured: no change).
+Tables 5-10 at the profile's number of scenes with the sampling floor, and the noise scenario at
+several pixel scales.  The other named readings (:data:`SCENE_MODELS`): "random-point-from-centre"
+(the 20-40 units measured from the centre of the scene, the paper's words taken literally),
+"random-point-7" (only the sample checked) and "centre" (spread 0, 7 points: the generator before
+this model, kept as it was).  The sideways scenario's parameters are examined by a sweep
+(tables/reproduced/dv-sideways-sweep.md).  The roll of the second sideways camera equals the
+first's: another roll about the common axis rotates the right image about its principal point, a
+symmetry of the problem (measured: no change).
 """
 
 from __future__ import annotations
@@ -74,6 +80,7 @@ class SceneModel:
     baseline: tuple[float, float] = (2.0, 10.0)
     perturbation_deg: float = 0.01
     perturbation: str = "right"
+    points: int = 100
 
     def __post_init__(self) -> None:
         def interval(name: str, v: Any) -> tuple[float, float]:
@@ -91,6 +98,9 @@ class SceneModel:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
                 raise SceneModelError(f"scene model: {name} must be a finite number >= 0, got {v!r}")
             object.__setattr__(self, name, float(v))
+        if isinstance(self.points, bool) or not isinstance(self.points, int) or self.points < 7:
+            raise SceneModelError(f"scene model: points must be an integer >= 7 (the sample is 7 of them), "
+                                  f"got {self.points!r}")
         if self.pixels_per_unit == 0:
             raise SceneModelError("scene model: pixels_per_unit must be positive")
         if self.distance_from not in ("look-at", "centre"):
@@ -114,7 +124,8 @@ class SceneModel:
 SCENE_MODELS: dict[str, SceneModel] = {
     "random-point": SceneModel(),
     "random-point-from-centre": SceneModel(distance_from="centre"),
-    "centre": SceneModel(spread=0.0),
+    "random-point-7": SceneModel(points=7),
+    "centre": SceneModel(spread=0.0, points=7),
 }
 DEFAULT_SCENE = "random-point"
 
@@ -238,9 +249,14 @@ def paper_scenes(n: int, seed: int, motion: str = "general",
     model = model or SCENE_MODELS[DEFAULT_SCENE]
     rng = np.random.default_rng(seed)
     out_f, out_d, fs, lams, Fs = [], [], [], [], []
+    drawn = 0
     while len(fs) < n:
+        if drawn > 1000 * n + 100000:    # a model whose poses are almost never feasible
+            raise SceneModelError(f"scene model: only {len(fs)} of {drawn} drawn scenes have every point in front "
+                                  f"of both cameras; the cameras are too close to the scene ({model.as_dict()})")
         m = n - len(fs)
-        X = rng.uniform(-10, 10, (m, 7, 3))
+        drawn += m
+        X = rng.uniform(-10, 10, (m, model.points, 3))
         if motion == "general":
             R1, c1 = look_at(rng, m, model)
             R2, c2 = look_at(rng, m, model)
@@ -250,7 +266,8 @@ def paper_scenes(n: int, seed: int, motion: str = "general",
         lam = rng.uniform(-0.7, 0.0, m)
         X1, z1 = project(R1, c1, X)
         X2, z2 = project(R2, c2, X)
-        ok = np.all(z1 > 0, axis=1) & np.all(z2 > 0, axis=1)
+        ok = np.all(z1 > 0, axis=1) & np.all(z2 > 0, axis=1)   # every point of the scene in front
+        X1, X2 = X1[:, :7], X2[:, :7]                            # the sample: 7 of them
         with np.errstate(divide="ignore", invalid="ignore"):   # rows behind a camera are dropped
             xf = f[:, None, None] * X1[..., :2] / X1[..., 2:]
             xd = distort(X2[..., :2] / X2[..., 2:], lam)

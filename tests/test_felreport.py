@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from driver.felreport import (SIDEWAYS_GRID, append_fel_sections, deviations, odd_share, paper_histograms,
+from driver.felreport import (PIXEL_SCALES, SIDEWAYS_GRID, append_fel_sections, deviations, odd_share, paper_histograms,
                               readings_section, sampling_floor, sweep_points, tvd, write_sweep_page)
 from driver.paperdata import PAPER_DIR, load_table
 from driver.reproduce import assemble_fel, fel_jobs
@@ -57,11 +57,13 @@ def test_sweep_grid_and_jobs():
     assert len(points) >= 24 and len({str(p) for p in points}) == len(points)
     assert set(points[0]) == set(SIDEWAYS_GRID)
     jobs = fel_jobs("quick")
-    sweep = [j for j in jobs if isinstance(j.get("scene"), dict)]
+    sweep = [j for j in jobs if isinstance(j.get("scene"), dict) and j["scenario"] == "sideways"]
+    pixels = [j for j in jobs if isinstance(j.get("scene"), dict) and j["scenario"] == "noise"]
+    assert [j["scene"]["pixels_per_unit"] for j in pixels] == PIXEL_SCALES and 1000.0 in PIXEL_SCALES
     assert len(sweep) == len(points) and {j["scenario"] for j in sweep} == {"sideways"}
     assert len({j["seed"] for j in sweep}) == 1 and all(j["count"] == 5000 for j in sweep)
     readings = {j["scene"] for j in jobs if isinstance(j.get("scene"), str)}
-    assert readings == {"random-point", "random-point-from-centre", "centre"}
+    assert readings == {"random-point", "random-point-from-centre", "random-point-7", "centre"}
     assert jobs[0]["scene"] == "random-point"            # the default reading comes first
 
 
@@ -71,7 +73,7 @@ def _result(real: dict[str, int], pos: dict[str, int], n: int, name: str = "rand
             "scene_name": name, "scene_model": {"name": name}}
 
 
-def _synthetic(paper: dict[str, dict[int, float]], specs: list[dict], n: int, seed: int = 0):
+def _synthetic(paper: dict[str, dict[int, float]], specs: list[dict], n: int, seed: int = 0):  # noqa: C901
     """Results drawn from the paper's own histograms for the default reading and the sweep's first
     point, and from a shifted one for the others."""
     rng = np.random.default_rng(seed)
@@ -95,7 +97,7 @@ def test_assembled_report_shows_every_reading_the_floor_and_the_sweep(tmp_path):
     specs = [s for s in fel_jobs("quick") if s.get("seed") in (1, 2) or isinstance(s.get("scene"), dict)]
     computed, seeds = assemble_fel(specs, _synthetic(paper_histograms(TABLE), specs, 2000))
     assert seeds == [1, 2] and computed["default_reading"] == "random-point"
-    assert set(computed["readings"]) == {"random-point", "random-point-from-centre", "centre"}
+    assert set(computed["readings"]) == {"random-point", "random-point-from-centre", "random-point-7", "centre"}
     assert computed["noise_free"] == computed["readings"]["random-point"]["noise_free"]
     assert computed["noise_free"]["n"] == 4000 and len(computed["sideways_sweep"]) == len(sweep_points())
     page = tmp_path / "dv-solver.md"
@@ -105,14 +107,16 @@ def test_assembled_report_shows_every_reading_the_floor_and_the_sweep(tmp_path):
     assert text.index("## Scene readings side by side") < text.index("## Provenance")
     for i in range(5, 11):
         rows = [line for line in text.splitlines() if line.startswith(f"| Table{i} |") and line.count("|") == 9]
-        assert [r.split(" | ")[1] for r in rows] == ["random-point", "random-point-from-centre", "centre"]
+        assert [r.split(" | ")[1] for r in rows] == ["random-point", "random-point-from-centre", "random-point-7",
+                                                     "centre"]
         ratios = [float(r.split(" | ")[6]) for r in rows]
         assert ratios[0] < 2.5 and min(ratios[1:]) > 3     # the paper's own draws fit, shifted ones do not
     low = [line for line in text.splitlines() if line.startswith("| Table5 |") and line.count("|") == 7]
-    assert len(low) == 3 and low[0].startswith("| Table5 | random-point | 4000 | ")
+    assert len(low) == 4 and low[0].startswith("| Table5 | random-point | 4000 | ")
     for name in ("noise-free", "noise", "sideways"):
         png = tmp_path / f"dv-solver-{name}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and f"]({png.name})" in text
+    assert "### The pixel scale of the noise" in text and "| 1500 | 0.0013 | 2000 |" in text
     assert "(dv-sideways-sweep.md)" in text and (tmp_path / "dv-figure1.png").exists()
     sweep = (tmp_path / "dv-sideways-sweep.md").read_text()
     assert "1 of 72 points fit both tables within the 95% sampling floor" in sweep
@@ -139,8 +143,9 @@ def test_report_of_the_fel_sweep_from_a_store(tmp_path):
     specs = fel_jobs("quick")
     result_of = _synthetic(paper_histograms(TABLE), specs, 1000, seed=4)
     code = code_version("fel")
+    missing = [s for s in specs if s["scenario"] == "sideways" and isinstance(s["scene"], dict)][-1]
     with Store(tmp_path / "s.sqlite") as store:
-        for spec in specs[:-1]:
+        for spec in (s for s in specs if s is not missing):
             store.record("fel-quick", spec, "done", result=result_of(spec), code=code)
     summary = report("fel", "quick", tmp_path / "out", "test", store_path=tmp_path / "s.sqlite",
                      log=lambda *_: None)

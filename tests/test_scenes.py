@@ -27,6 +27,8 @@ from driver.scenes import (DEFAULT_SCENE, SCENE_MODELS, SceneModel, SceneModelEr
     ({"distance_from": "centre", "distance": [10, 40]}, "must exceed the cube's half-diagonal"),
     ({"perturbation": "both"}, "perturbation must be 'right' or 'left'"),
     ({"pixels_per_unit": 0}, "pixels_per_unit must be positive"),
+    ({"points": 6}, "points must be an integer >= 7"),
+    ({"points": 10.0}, "points must be an integer >= 7"),
     ({"spred": 3}, "unknown scene model parameter(s) spred"),
     ({"base": "nowhere"}, "unknown scene model 'nowhere'"),
     ("sideways", "unknown scene model 'sideways'"),
@@ -100,6 +102,17 @@ def test_centre_reading_is_the_former_generator():
                                  np.dstack([xd, 1 + t["lam"][:, None] * np.sum(xd**2, axis=2)])), 0, atol=1e-9)
 
 
+def test_feasibility_is_checked_on_every_scene_point():
+    """With the paper's 100 points a pose must keep all of them in front of both cameras; the
+    sample is 7 of them, so the scenes differ from those checked on 7 points only."""
+    a = paper_scenes(50, 6, model=SceneModel(points=100))
+    b = paper_scenes(50, 6, model=SceneModel(points=7))
+    assert a[0].shape == b[0].shape == (50, 7, 2) and not np.allclose(a[0], b[0])
+    # cameras inside the cube almost never see all 100 points: a clear error, not an endless redraw
+    with pytest.raises(SceneModelError, match="too close to the scene"):
+        paper_scenes(5, 2, model=SceneModel(spread=0.0, distance=(1.0, 2.0)))
+
+
 def test_noise_follows_the_pixel_scale():
     model = SceneModel(pixels_per_unit=250.0)
     xf0, xd0, _ = paper_scenes(400, 2, model=model)
@@ -115,7 +128,7 @@ def test_fel_job_records_its_scene_model_and_reproduces():
     a, b = run_fel_job(spec), run_fel_job(dict(spec))
     assert a == b                                              # seeded: the same histograms
     assert a["scene_name"] == "custom"
-    assert a["scene_model"] == SceneModel(spread=0.0, perturbation="left").as_dict()
+    assert a["scene_model"] == SceneModel(spread=0.0, points=7, perturbation="left").as_dict()
     assert sum(a["real_roots"].values()) == 40 and all(int(k) % 2 for k in a["real_roots"])
     default = run_fel_job({"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 40})
     assert default["scene_name"] == DEFAULT_SCENE and default["scene_model"]["spread"] == 10
