@@ -5,8 +5,9 @@ page shows the total variation distance (TVD, half the L1 distance of the two di
 our histogram to the printed one, next to the TVD that sampling noise alone gives at the same
 numbers of scenes: drawn from the paper's own histogram, ``n`` scenes on our side and the paper's
 500 000 on its side (:func:`sampling_floor`).  A reading whose TVD is within that floor fits the
-printed numbers as well as a second run of the paper's own experiment would.  The sideways
-sweep (a grid over the scenario's open parameters) gets a page of its own.
+printed numbers as well as a second run of the paper's own experiment would.  The noise
+scenario is also shown at several pixel scales (PIXEL_SCALES), and the sideways sweep (a grid over
+that scenario's open parameters, SIDEWAYS_GRID) gets a page of its own.
 """
 
 from __future__ import annotations

@@ -156,8 +156,10 @@ def test_fel_job_records_its_backend():
     [c] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 20}])
     [n] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 20, "backend": "numpy"}])
     assert c["result"]["backend"] == "c" and n["result"]["backend"] == "numpy"
-    [bad] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 2, "backend": "gpu"}])
-    assert bad["status"] == "failed" and "unknown backend 'gpu'" in bad["error"]
+    # a bad backend is a malformed spec, refused before any worker runs it
+    from driver.errors import DriverError
+    with pytest.raises(DriverError, match="unknown backend 'gpu'"):
+        run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 2, "backend": "gpu"}])
 
 
 def test_term_groups_rebuild_every_generator():
