@@ -198,8 +198,13 @@ def test_fel_numpy_job_and_its_failures():
     assert all(int(k) % 2 == 1 for k in r["real_roots"])  # 23 roots: an odd number of real ones
     [again] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 3, "count": 50}])
     assert again["result"] == r  # same spec and seed, same result
-    [bad] = run_batch([{"kind": "fel", "scenario": "underwater", "seed": 1, "count": 5}])
-    assert bad["status"] == "failed" and "unknown or not yet implemented scenario" in bad["error"]
+    from driver.errors import DriverError
+    with pytest.raises(DriverError, match="unknown or not yet implemented scenario"):   # refused by validation
+        run_batch([{"kind": "fel", "scenario": "underwater", "seed": 1, "count": 5}])
+    # a scene model that cannot be met fails its own job, with the reason
+    [far] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 1, "count": 5,
+                        "scene": {"spread": 0.0, "distance": [1.0, 2.0]}}])
+    assert far["status"] == "failed" and "too close to the scene" in far["error"]
 
 
 def test_percent_tolerance():
