@@ -88,7 +88,7 @@ def _limit_memory(memory_mb: int | None):
 
 
 def run_script(script: str | Path, spec: dict[str, Any], timeout: float = 3600.0,
-               heap_mb: int | None = None, memory_mb: int | None = None) -> dict[str, Any]:
+               memory_mb: int | None = None) -> dict[str, Any]:
     """Run ``M2 --script SCRIPT SPEC.json OUT.json`` and return the parsed OUT.json.
 
     ``memory_mb`` caps the M2 process's address space.  Raises :class:`M2Failure`
@@ -103,8 +103,6 @@ def run_script(script: str | Path, spec: dict[str, Any], timeout: float = 3600.0
         raise M2Failure(f"no such M2 script: {script}", "error")
     exe = m2_executable()
     env = dict(os.environ)
-    if heap_mb is not None:
-        env["GC_MAXIMUM_HEAP_SIZE"] = f"{heap_mb}M"
     with tempfile.TemporaryDirectory(prefix="avdriver-") as tmp:
         spec_path = Path(tmp) / "spec.json"
         out_path = Path(tmp) / "out.json"
