@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from .paperdata import PaperTable
+from .report import insert_section
 from .store import canonical
 
 #: scenario -> [(table, histogram)] as the paper prints them
@@ -357,13 +358,7 @@ def append_stability(page: Path, computed: dict[str, Any]) -> None:
     lines += ["", "With noise the true λ is not a root, so the three columns before the last measure the noise "
               "there.  Solver code: c is the compiled kernel (driver/fel_kernel.c), numpy the fallback "
               "(driver/minimal.py, backend).", ""]
-    _insert_before_provenance(page, "\n".join(lines) + "\n")
-
-
-def _insert_before_provenance(page: Path, text: str) -> None:
-    body = page.read_text()
-    page.write_text(body.replace("## Provenance", text + "\n## Provenance", 1) if "## Provenance" in body
-                    else body + text)
+    insert_section(page, "\n".join(lines) + "\n")
 
 
 def append_fel_sections(out_dir: Path, computed: dict[str, Any], table: PaperTable, prov: dict[str, Any]) -> None:
@@ -380,5 +375,5 @@ def append_fel_sections(out_dir: Path, computed: dict[str, Any], table: PaperTab
         section += (f"\nThe sideways scenario's open parameters are swept in [{sweep.name}]({sweep.name}) "
                     f"({len(computed['sideways_sweep'])} points).\n")
     if section:
-        _insert_before_provenance(page, section)
+        insert_section(page, section)
     append_figures(page, write_figures(computed, out_dir))

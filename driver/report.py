@@ -155,6 +155,13 @@ def counts(verdicts: list[Verdict]) -> dict[str, int]:
     return res
 
 
+def insert_section(page: Path, text: str) -> None:
+    """Put ``text`` into a table's page just before its provenance (at the end if it has none)."""
+    body = page.read_text()
+    marker = "## Provenance"
+    page.write_text(body.replace(marker, text + "\n" + marker, 1) if marker in body else body + text)
+
+
 def write_table_report(out_dir: Path, stem: str, table: PaperTable, verdicts: list[Verdict],
                        notes: dict[str, Any], prov: dict[str, Any], command_for=None) -> dict[str, int]:
     body = render_table(table, verdicts) if table.rows else render_cells(verdicts)

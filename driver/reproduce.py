@@ -16,7 +16,7 @@ from .interpjobs import class_specs, grouped_class_specs, table2_row
 from .m2run import gfan_executable, m2_executable
 from .paperdata import PAPER_DIR, load_notes, load_table
 from .provenance import code_group, code_version, current_codes, provenance
-from .report import BAD, MISSING, OK, compare, write_table_report
+from .report import BAD, MISSING, OK, compare, insert_section, write_table_report
 from .store import Store, canonical
 from .sweep import SweepStats, restamp_current, run_sweep
 
@@ -577,8 +577,7 @@ def append_conjecture6(page: Path, computed: dict[str, Any]) -> None:
         lines.append(f"| {key[1:]} | {formula} | {', '.join(map(str, totals))} ({len(rows)} seeds) | "
                      f"{'✓' if totals == [formula] else '✗'} |")
     lines += conjecture6_interp_lines(computed)
-    text = page.read_text()
-    page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n\n## Provenance", 1))
+    insert_section(page, "\n".join(lines) + "\n")
 
 
 def paper_class(d: tuple[int, ...]) -> tuple[int, ...]:
@@ -695,8 +694,7 @@ def append_betti_tables(page: Path, computed: dict[str, Any]) -> None:
             if "betti" in row:
                 lines += [f"{n[1:]} cameras, randomCameras({n[1:]}, Seed => {seed}) over {computed['field']}:", "",
                           "```", betti_table_text(row["betti"]), "```", ""]
-    text = page.read_text()
-    page.write_text(text.replace("## Provenance", "\n".join(lines) + "\n## Provenance", 1))
+    insert_section(page, "\n".join(lines))
 
 
 def append_printed_u33(page: Path, computed: dict[str, Any]) -> None:
@@ -709,9 +707,7 @@ def append_printed_u33(page: Path, computed: dict[str, Any]) -> None:
     for desc, var in sorted(computed["table3_printed_u33"].items()):
         lines.append(f"| `{desc}` | {computed['table3'][desc]['deg_Xu']} | {var['deg_Xu']} |")
     lines.append("")
-    text = page.read_text()
-    marker = "## Provenance"
-    page.write_text(text.replace(marker, "\n".join(lines) + "\n" + marker, 1))
+    insert_section(page, "\n".join(lines))
 
 
 def write_summary(out_dir: Path, paper: str, summary: dict[str, dict[str, int]], prov: dict[str, Any],

@@ -152,3 +152,15 @@ def test_report_of_the_fel_sweep_from_a_store(tmp_path):
     assert summary["dv-solver"]["—"] == 0
     sweep = (tmp_path / "out" / "dv-sideways-sweep.md").read_text()
     assert sweep.count("python3 -m driver job") == len(sweep_points()) - 1
+
+
+def test_insert_section_goes_before_the_provenance(tmp_path):
+    from driver.report import insert_section
+    page = tmp_path / "p.md"
+    page.write_text("# T\n\n## Provenance\n\n{}\n")
+    insert_section(page, "## Extra\n")
+    assert page.read_text() == "# T\n\n## Extra\n\n## Provenance\n\n{}\n"
+    bare = tmp_path / "q.md"
+    bare.write_text("# T\n")
+    insert_section(bare, "## Extra\n")          # a page without provenance gets it at the end
+    assert bare.read_text() == "# T\n## Extra\n"
