@@ -40,7 +40,7 @@ def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
 def _out_dir(args: argparse.Namespace) -> Path:
     """--out, else tables/reproduced/ (a selection: a folder of its own there, so that its mostly
     "not computed" pages never replace the whole profile's)."""
-    from .reproduce import selection_slug
+    from .selection import selection_slug
     if args.out is not None:
         return Path(args.out)
     base = REPO_ROOT / "tables" / "reproduced"

@@ -168,7 +168,8 @@ def test_only_runs_and_reports_a_selection_of_the_full_profile(tmp_path):
     are asserted by the committed tables, not by this test)."""
     import pytest
     from driver.errors import DriverError
-    from driver.reproduce import paper_jobs, report, selection_slug
+    from driver.reproduce import paper_jobs, report
+    from driver.selection import selection_slug
 
     n5 = paper_jobs("rm", "full", ("kind=rm", "n=5"))
     assert [(s["n"], s["seed"], s["options"]["strategy"]) for s in n5] == [(5, 1, "Triples"), (5, 2, "Triples"),
