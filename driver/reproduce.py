@@ -57,7 +57,7 @@ FEL_SPECS: dict[str, dict[str, Any]] = {
              "readings": ["random-point", "random-point-from-centre", "random-point-7", "centre"],
              "sweep_count": 20000, "pixel_count": 100000},
 }
-SWEEP_SEED = 1  # every point of the sideways sweep draws its scenes from this seed
+SWEEP_SEED = 1  # every point of the sideways sweep and of the pixel scales draws its scenes from this seed
 
 #: per paper and profile: the M2 spec
 RM_SPECS: dict[str, dict[str, Any]] = {
@@ -278,7 +278,8 @@ def write_tropical_fans(path: Path, specs: list[dict[str, Any]], store: Store, p
 
 
 def fel_jobs(profile: str) -> list[dict[str, Any]]:
-    """Every reading's scenario jobs (its name in "scene"), then the sideways sweep (a dict there)."""
+    """Every reading's scenario jobs (its name in "scene"), then the sideways sweep and the noise
+    scenario at other pixel scales (scene-model parameters in "scene")."""
     from .felreport import pixel_points, sweep_points
     cfg = FEL_SPECS[get_profile(profile).name]
     jobs = [{"kind": "fel", "scenario": sc, "seed": seed, "count": cfg["count"], "scene": reading}
@@ -329,8 +330,10 @@ def assemble(paper: str, specs: list[dict[str, Any]], store: Store) -> tuple[dic
                 row.setdefault("deg_Xu_sections", {})[str(spec["seed"])] = rec.result["deg_Xu_section"]
         return computed, (list(main["seeds"]) if main is not None else sorted({s["seed"] for s in specs if "seed" in s}))
     if paper == "fel":
-        return assemble_fel(specs, lambda spec: (lambda rec: rec.result if current(rec, spec) else None)(
-            store.get(spec)))
+        def result_of(spec: dict[str, Any]) -> Any:
+            rec = store.get(spec)
+            return rec.result if current(rec, spec) else None
+        return assemble_fel(specs, result_of)
     computed: dict[str, Any] = {}
     seeds: set[int] = set()
     classes: dict[int, list[tuple[dict[str, Any], Any]]] = {}
