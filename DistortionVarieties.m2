@@ -2,6 +2,11 @@
 -- DistortionVarieties: the objects of Kileel, Kukelova, Pajdla, Sturmfels,
 -- "Distortion Varieties" (Found. Comput. Math. 2018), computed from first principles.
 
+-- the symbols shared with the sibling package (RandomSeed, Symmetry): from next to this file,
+-- a checkout or an installation prefix, else from the path
+needsPackage("AlgebraicVision", FileName => (
+    f := currentFileDirectory | "AlgebraicVision.m2"; if fileExists f then f else null))
+
 newPackage(
     "DistortionVarieties",
     Version => "0.1.0",
@@ -10,6 +15,7 @@ newPackage(
     Headline => "rational normal scrolls, Cayley varieties and distortion varieties",
     Keywords => {"Algebraic Geometry", "Toric Geometry"},
     PackageImports => {"Elimination", "FourTiTwo", "Polyhedra"},
+    PackageExports => {"AlgebraicVision"},
     AuxiliaryFiles => true,
     DebuggingMode => false
     )
@@ -19,7 +25,7 @@ export {
     "distortionRing", "scrollIdeal", "cayleyIdeal", "cayleyMatrix",
     -- Lemma 3.7, Theorem 3.10
     "distort", "ScrollOrder",
-    "distortionIdeal",
+    "distortionIdeal", "weightedInitialIdeal",
     -- degrees: Prop 3.1, Thm 3.2, Cor 3.3, Ex 3.4
     "distortionDegree", "degreeBound", "chowPoint", "attainsDegreeBound", "sectionDegree",
     -- multi-parameter: Prop 4.2
@@ -27,9 +33,9 @@ export {
     -- two-view models and their distortion configurations
     "twoViewModel", "distortionConfiguration", "twoViewModelNames", "twoViewDescriptors", "twoViewParametrization",
     -- tropical varieties (Section 4.2, Table 4, Theorem 4.4)
-    "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Symmetries", "Tries", "Candidates",
+    "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Tries", "Candidates",
     -- Section 5: the f+E+lambda minimal problem, off-line
-    "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable", "RandomSeed"
+    "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable"
     }
 
 load "./DistortionVarieties/configurations.m2"

@@ -30,7 +30,10 @@ Description
     @TO distortionIdeal@ (Theorem 3.10, elimination, Proposition 4.2), @TO distortionDegree@
     (Theorem 3.2 and Example 3.4), @TO degreeBound@ (Proposition 3.1), @TO attainsDegreeBound@
     (Corollary 3.3), @TO chowPoint@, @TO twoViewModel@ and @TO distortionConfiguration@
-    (Tables 1-3).
+    (Tables 1-3); @TO tropicalFan@, @TO tropicalSummary@ and @TO tropicalDegree@ (Table 4,
+    Theorem 4.4, through gfan); @TO fELambdaTemplate@ (the elimination template of Section 5).
+    Options shared with @TT "RigidMultiview"@ ({\tt RandomSeed}, {\tt Symmetry}) come from
+    @TT "AlgebraicVision"@, so both packages load together.
 
     Findings where an honest computation disagrees with the printed text are recorded on the
     pages of the functions concerned (see @TO twoViewModel@, @TO distort@ and
@@ -42,14 +45,24 @@ Subnodes
   cayleyMatrix
   distort
   distortionIdeal
+  weightedInitialIdeal
   distortionDegree
   chowPoint
   degreeBound
   attainsDegreeBound
+  sectionDegree
   isIteratedConfiguration
   iteratedSteps
   twoViewModel
   distortionConfiguration
+  twoViewParametrization
+  :Tropical geometry (Section 4.2, Table 4, Theorem 4.4)
+  tropicalFan
+  tropicalSummary
+  coordinateSymmetries
+  tropicalDistortionCheck
+  tropicalDegree
+  :The f+E+lambda minimal problem (Section 5)
   fELambdaGenerators
   fELambdaTemplate
 ///
@@ -308,6 +321,36 @@ SeeAlso
   distort
   distortionDegree
   iteratedSteps
+///
+
+doc ///
+Key
+  weightedInitialIdeal
+  (weightedInitialIdeal, Ideal, List)
+Headline
+  the initial ideal in_{-u}(I) of Theorem 3.10
+Usage
+  weightedInitialIdeal(I, u)
+Inputs
+  I:Ideal
+    in a polynomial ring with $n+1$ variables
+  u:List
+    $n+1$ nonnegative integers, the distortion vector
+Outputs
+  :MonomialIdeal
+    the initial monomial ideal of $I$ for the weight $-u$, ties broken by the ring's order: the
+    term order whose Gr\"obner basis Theorem 3.10 distorts
+Description
+  Text
+    Example 3.12 of the paper compares the generators of this ideal with those of $X_{[u]}$ for two
+    random quartic surfaces and $u = (2,3,4,4)$; a smaller case:
+  Example
+    R = QQ[x_0..x_3];
+    I = ideal(x_0*x_3 - x_1*x_2, x_1^2 - x_0*x_2);
+    weightedInitialIdeal(I, {0,1,2,3})
+    weightedInitialIdeal(I, {0,0,0,0}) == monomialIdeal leadTerm I
+SeeAlso
+  distortionIdeal
 ///
 
 doc ///
@@ -594,6 +637,7 @@ SeeAlso
 doc ///
 Key
   fELambdaGenerators
+  1:(fELambdaGenerators)
   fELambdaMatrix
   [fELambdaGenerators, CoefficientRing]
   [fELambdaMatrix, CoefficientRing]
@@ -624,8 +668,8 @@ SeeAlso
 doc ///
 Key
   fELambdaTemplate
+  1:(fELambdaTemplate)
   [fELambdaTemplate, RandomSeed]
-  RandomSeed
   [fELambdaTemplate, CoefficientRing]
   [fELambdaTemplate, ActionVariable]
   ActionVariable
@@ -645,7 +689,7 @@ Outputs
     with {\tt "basis"} (the standard monomials B, grevlex), {\tt "R"} (the monomials of
     $g_a B$ outside B), {\tt "E"} (the other monomials the template uses), {\tt "rows"} (pairs
     (generator index, multiplier)), {\tt "template"} (the matrix, columns E | R | B),
-    {\tt "shape"}, {\tt "rank_E"}, and the data it was computed from
+    {\tt "shape"}, {\tt "rankE"}, and the data it was computed from
 Description
   Text
     The ten generators, after (26), are multiplied by all monomials of degree at most
@@ -669,27 +713,27 @@ Key
   tropicalFan
   (tropicalFan, Ideal)
   [tropicalFan, Parametrization]
-  [tropicalFan, Symmetries]
+  [tropicalFan, Symmetry]
   [tropicalFan, RandomSeed]
   [tropicalFan, Tries]
   [tropicalFan, Verbose]
   Parametrization
-  Symmetries
   Tries
   TropicalFan
 Headline
   the tropical variety of a homogeneous prime ideal, through gfan (Section 4.2)
 Usage
-  T = tropicalFan(I, Parametrization => phi, Symmetries => S)
+  T = tropicalFan(I, Parametrization => phi, Symmetry => S)
 Inputs
   I:Ideal
     homogeneous and prime, in a polynomial ring over {\tt QQ}
   Parametrization => List
     polynomials over {\tt QQ} (one per variable of the ring of $I$, all in one ring of
     parameters) describing a dominant rational map onto $V(I)$; the starting cone is built
-    from a point of $V(I)$ over Puiseux series (below).  Default: gfan's own starting-cone
-    search, which can be very slow
-  Symmetries => List
+    from a point of $V(I)$ over Puiseux series (below).  Default: the parametrization the ideal
+    carries in its cache under the key {\tt Parametrization} (@TO twoViewModel@ stores its
+    own), else gfan's own starting-cone search, which can be very slow
+  Symmetry => List
     permutations of the variables (lists of 0-based indices) that fix $I$, e.g. from
     @TO coordinateSymmetries@; gfan then traverses one cone per orbit
   RandomSeed => ZZ
@@ -703,7 +747,7 @@ Outputs
     a hash table with gfan's data (max convention, in $\mathbb{R}^n$ with the all-ones
     lineality): {\tt "ambientDim"}, {\tt "dim"}, {\tt "linealityDim"}, {\tt "rays"},
     {\tt "lineality"}, {\tt "maximalCones"} (lists of ray indices), {\tt "multiplicities"},
-    {\tt "fVector"} and {\tt "gfanOutput"}; cached in {\tt I.cache}
+    and {\tt "fVector"}; cached in {\tt I.cache}. It prints as a one-line summary
 Description
   Text
     With a parametrization $\phi$, the parameters $p_j = c_j t^{w_j}$ (random integers) give a
@@ -722,7 +766,7 @@ Description
     fan of $E$.  Use @TO tropicalSummary@ for the numbers of Table 4.
   Example
     I = twoViewModel "F";
-    T = tropicalFan(I, Parametrization => twoViewParametrization "F", Symmetries => coordinateSymmetries I)
+    T = tropicalFan(I, Parametrization => twoViewParametrization "F", Symmetry => coordinateSymmetries I)
     T#"fVector", T#"linealityDim"
   Text
     Without a parametrization, gfan searches for a starting cone itself (fine for small ideals):
@@ -741,6 +785,11 @@ Key
   tropicalSummary
   (tropicalSummary, Ideal)
   (tropicalSummary, TropicalFan)
+  [tropicalSummary, Parametrization]
+  [tropicalSummary, Symmetry]
+  [tropicalSummary, RandomSeed]
+  [tropicalSummary, Tries]
+  [tropicalSummary, Verbose]
 Headline
   dimension, lineality, f-vector and multiplicities of a tropical variety (Table 4)
 Usage
@@ -750,6 +799,16 @@ Inputs
   I:Ideal
     as for @TO tropicalFan@, which it calls with the same options
   T:TropicalFan
+  Parametrization => List
+    as for @TO tropicalFan@
+  Symmetry => List
+    as for @TO tropicalFan@
+  RandomSeed => ZZ
+    as for @TO tropicalFan@
+  Tries => ZZ
+    as for @TO tropicalFan@
+  Verbose => Boolean
+    as for @TO tropicalFan@
 Outputs
   :HashTable
     {\tt "dim"} and {\tt "lineality"} in $\mathbb{R}^n/\mathbb{R}\mathbf{1}$, {\tt "fVector"}
@@ -763,7 +822,7 @@ Description
     two rows the paper prints for G' and G, in that order (finding DV-T4-swap in the report).
   Example
     I = twoViewModel "G'";
-    tropicalSummary(I, Parametrization => twoViewParametrization "G'", Symmetries => coordinateSymmetries I)
+    tropicalSummary(I, Parametrization => twoViewParametrization "G'", Symmetry => coordinateSymmetries I)
 SeeAlso
   tropicalFan
 ///
@@ -787,7 +846,7 @@ Inputs
     the 72 symmetries of a $3 \times 3$ matrix)
 Outputs
   :List
-    those candidates $\sigma$ with $\sigma(I) = I$, for the {\tt Symmetries} of
+    those candidates $\sigma$ with $\sigma(I) = I$, for the {\tt Symmetry} of
     @TO tropicalFan@
 Description
   Example

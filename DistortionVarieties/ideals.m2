@@ -19,7 +19,10 @@ weightedGroebnerBasis = (I, u) -> (
     apply(flatten entries gens gb (map(Rw, R, gens Rw)) I, g -> back g))
 
 -- in_{-u}(I), as a monomial ideal of R
-weightedInitialIdeal = (I, u) -> (
+weightedInitialIdeal = method()
+weightedInitialIdeal(Ideal, List) := MonomialIdeal => (I, u) -> (
+    if not (#u == numgens ring I and all(u, e -> instance(e, ZZ) and e >= 0)) then
+        error("weightedInitialIdeal: expected u a list of " | toString numgens ring I | " nonnegative integers, got " | toString u);
     R := ring I;
     Rw := weightedRing(R, u);
     back := map(R, Rw, gens R);

@@ -145,7 +145,11 @@ twoViewModel String := Ideal => o -> name -> (
     if not isField kk then error("twoViewModel: expected CoefficientRing to be a field, got " | toString kk);
     nm := if member(name, twoViewModelNames) then name else (parseDescriptor("twoViewModel", name))#"model";
     key := (nm, kk);
-    if not modelCache#?key then modelCache#key = computeModel(nm, kk);
+    if not modelCache#?key then (
+        I := computeModel(nm, kk);
+        -- a model knows its parametrization: tropicalFan starts from it unless given another
+        if kk === QQ then I.cache#Parametrization = twoViewParametrization nm;
+        modelCache#key = I);
     modelCache#key)
 
 -- rational parametrizations of the two-view models (x in row-major order x11, x12, ..., x33),

@@ -94,6 +94,6 @@ installMethod(fELambdaTemplate, o -> () -> (
         "generators" => GQ, "degrees" => apply(G, f -> first degree f),
         "data" => C, "nullspace" => Nm, "polynomials" => F,
         "basis" => B, "action" => a, "R" => R, "E" => E,
-        "rows" => apply(keep, k -> rows#k), "full_rows" => #rows, "monomials" => #mons,
-        "template" => Ak, "rank_E" => rankE,
+        "rows" => apply(keep, k -> rows#k), "fullRows" => #rows, "monomials" => #mons,
+        "template" => Ak, "rankE" => rankE,
         "shape" => (#keep, #E + nR + #B)}))

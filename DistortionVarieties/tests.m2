@@ -278,9 +278,10 @@ TEST ///
 I = twoViewModel "F";
 S = coordinateSymmetries I;
 assert(#S == 72);
-s = tropicalSummary(I, Parametrization => twoViewParametrization "F", Symmetries => S);
+s = tropicalSummary(I, Parametrization => twoViewParametrization "F", Symmetry => S);
 assert(s#"dim" == 7 and s#"lineality" == 4 and s#"fVector" == {9, 18, 15} and s#"multiplicities" === tally toList(15 : 1));
-assert(tropicalSummary I === s);
+assert(tropicalSummary I === s); -- the model's own parametrization
+assert(tropicalSummary ideal gens I === s); -- a fresh ideal: gfan's starting cone
 ///
 
 -- G' (P = X K): the f-vector the paper prints for G (finding DV-T4-swap); the same with and
@@ -290,7 +291,7 @@ I = twoViewModel "G'";
 phi = twoViewParametrization "G'";
 S = coordinateSymmetries I;
 assert(#S == 12);
-s = tropicalSummary(I, Parametrization => phi, Symmetries => S);
+s = tropicalSummary(I, Parametrization => phi, Symmetry => S);
 assert(s#"fVector" == {32, 213, 603, 780, 390} and s#"multiplicities" === new Tally from {1 => 336, 2 => 54});
 assert(tropicalSummary(I, Parametrization => phi, RandomSeed => 5) === s);
 ///
@@ -319,8 +320,8 @@ R = QQ[a,b,c];
 assert(try (tropicalFan ideal(a^2 - b); false) else true);                        -- not homogeneous
 assert(try (tropicalFan ideal(a*b); false) else true);                            -- not prime
 assert(try (tropicalFan ideal(a^2 - b^2, c); false) else true);                   -- not prime
-assert(try (tropicalFan(ideal(a - b), Symmetries => {{1, 0}}); false) else true); -- not a permutation of 0..2
-assert(try (tropicalFan(ideal(a - 2*b), Symmetries => {{1, 0, 2}}); false) else true); -- does not fix I
+assert(try (tropicalFan(ideal(a - b), Symmetry => {{1, 0}}); false) else true); -- not a permutation of 0..2
+assert(try (tropicalFan(ideal(a - 2*b), Symmetry => {{1, 0, 2}}); false) else true); -- does not fix I
 assert(try (tropicalFan(ideal(a - b), Parametrization => {1, 2}); false) else true);    -- wrong length
 P = QQ[s,t];
 assert(try (tropicalFan(ideal(a - b), Parametrization => {s, t, s + t}); false) else true); -- not on V(I)

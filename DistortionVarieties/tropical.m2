@@ -2,7 +2,7 @@
 --
 -- The fan is traversed by gfan (_tropicaltraverse, with --symmetry when coordinate symmetries
 -- are given) from a starting cone.  gfan's own starting-cone search (_tropicalstartingcone) can
--- be very slow (more than 18 minutes for E), so when a parametrization of X is known the
+-- be very slow (for E, the slowest part by far), so when a parametrization of X is known the
 -- starting cone is built from a point of X over Puiseux series instead: the parameters
 -- p_j = c_j t^(w_j) with random integers c_j, w_j give a point whose coordinates have
 -- valuations val_k = the lowest exponent of t in phi_k(c t^w).  Then omega = -val (gfan's max
@@ -12,8 +12,8 @@
 -- basis of in_omega(I)) has dimension dim I; otherwise (the point landed in a
 -- lower-dimensional cone) new random weights are drawn, up to Tries times.  The marked pair
 -- (in_omega(I), reduced Groebner basis) that the traversal starts from is then made by gfan
--- itself (_initialforms --ideal --pair): a pair built in M2 from the same omega made
--- _tropicaltraverse abort or run for minutes on E.
+-- itself (_initialforms --ideal --pair): a pair built in M2 from the same omega is not always
+-- in the form _tropicaltraverse expects.
 --
 -- Conventions: gfan and the fans returned use the max convention (in_omega takes the terms of
 -- largest omega-weight); dimensions and f-vectors in Table 4 are in R^n / R1, so the summary
@@ -32,8 +32,8 @@ checkGfan = fn -> (
     gfanChecked#"ok" = true)
 
 -- gfan is run directly (findProgram/runProgram) and its fan output is read here, because
--- gfanInterface's parser and the Polyhedra fan it builds take more than ten minutes for E's
--- fan (850 KB of gfan output; gfan itself needs 17 s).  Only the blocks below are read.
+-- gfanInterface's parser and the Polyhedra fan it builds cost far more than gfan itself for E's
+-- fan.  Only the blocks below are read.
 gfanProgram = null
 runGfan = (fn, args, inp) -> (
     checkGfan fn;
@@ -90,8 +90,7 @@ parseGfanFan = (fn, out) -> (
         "lineality" => if B#?"LINEALITY_SPACE" then apply(B#"LINEALITY_SPACE", gfanIntegers) else {},
         "maximalCones" => apply(B#"MAXIMAL_CONES", gfanIntegers),
         "multiplicities" => apply(B#"MULTIPLICITIES", l -> first gfanIntegers l),
-        "fVector" => gfanIntegers first B#"F_VECTOR",
-        "gfanOutput" => out})
+        "fVector" => gfanIntegers first B#"F_VECTOR"})
 
 -- the row/column permutations (and the transposition when m = n) of an m x n matrix whose
 -- entries are the variables in row-major order, as permutations of 0 .. m*n-1
@@ -186,7 +185,7 @@ checkParametrization = (fn, I, phi) -> (
         error(fn | ": the Parametrization does not lie on V(I): some generator of I does not vanish on it");
     phiQ)
 
-tropicalFan = method(Options => {Parametrization => null, Symmetries => {}, RandomSeed => 0, Tries => 10, Verbose => false})
+tropicalFan = method(Options => {Parametrization => null, Symmetry => {}, RandomSeed => 0, Tries => 10, Verbose => false})
 tropicalFan Ideal := TropicalFan => o -> I -> (
     fn := "tropicalFan";
     R := ring I;
@@ -194,12 +193,13 @@ tropicalFan Ideal := TropicalFan => o -> I -> (
         error(fn | ": expected an ideal in a polynomial ring over QQ, got one in " | toString R);
     if not isHomogeneous I then error(fn | ": expected a homogeneous ideal");
     if I == 0 or I == 1 then error(fn | ": expected a proper nonzero ideal");
-    syms := o.Symmetries;
-    if not instance(syms, List) then error(fn | ": expected Symmetries a list of permutations, got " | toString syms);
+    syms := o.Symmetry;
+    if not instance(syms, List) then error(fn | ": expected Symmetry a list of permutations, got " | toString syms);
     for p in syms do (
         checkPermutation(fn, p, numgens R);
         if not permutationFixes(I, p) then error(fn | ": the permutation " | toString p | " does not fix the ideal"));
-    phi := if o.Parametrization === null then null else checkParametrization(fn, I, o.Parametrization);
+    param := if o.Parametrization =!= null then o.Parametrization else if I.cache#?Parametrization then I.cache#Parametrization;
+    phi := if param === null then null else checkParametrization(fn, I, param);
     key := (TropicalFan, if phi === null then null else toString phi, syms, o.RandomSeed);
     if I.cache#?key then return I.cache#key;
     if not isPrime I then error(fn | ": expected a prime ideal (the traversal finds one connected fan; use Tropical's tropicalVariety(I, Prime => false) otherwise)");

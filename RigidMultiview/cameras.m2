@@ -1,6 +1,19 @@
 -- cameras.m2: camera configurations A = (A_1,...,A_n), 3x4 matrices of rank 3, focal points,
 -- general position (Section 1: distinct, no three on a line, no four on a plane), epipoles.
 
+-- Results for a camera list (a List, which has no cache of its own) are kept in tables that
+-- hold their last `bound` entries, first in first out, so that a long session does not grow
+-- without limit; a result dropped is recomputed when asked for again.
+boundedCache = bound -> new MutableHashTable from {"bound" => bound, "keys" => {}, "values" => new MutableHashTable}
+cacheLookup = (C, key, f) -> (
+    V := C#"values";
+    if V#?key then return V#key;
+    v := f();
+    V#key = v;
+    C#"keys" = append(C#"keys", key);
+    if #C#"keys" > C#"bound" then (remove(V, first C#"keys"); C#"keys" = drop(C#"keys", 1));
+    v)
+
 checkCameras = (fn, A) -> (
     if not instance(A, List) then error(fn | ": expected a list of 3x4 camera matrices, got " | toString A);
     if #A < 2 then error(fn | ": expected at least n = 2 cameras, got " | toString(#A));
@@ -69,7 +82,7 @@ epipole(List, ZZ, ZZ) := Matrix => (A, j, k) -> (
         error("epipole: expected two distinct camera indices between 1 and " | toString(#A) | ", got " | toString(j, k));
     A#(j - 1) * focalPoint A#(k - 1))
 
-randomCameras = method(Options => {CoefficientRing => QQ, Height => 20, Seed => null, MaxAttempts => 100})
+randomCameras = method(Options => {CoefficientRing => QQ, Height => 20, RandomSeed => null, MaxAttempts => 100})
 randomCameras ZZ := List => o -> n -> (
     if n < 2 then error("randomCameras: expected n >= 2 cameras, got " | toString n);
     kk := o.CoefficientRing;
@@ -80,9 +93,9 @@ randomCameras ZZ := List => o -> n -> (
         error("randomCameras: expected Height a positive integer, got " | toString o.Height);
     if not (instance(o.MaxAttempts, ZZ) and o.MaxAttempts > 0) then
         error("randomCameras: expected MaxAttempts a positive integer, got " | toString o.MaxAttempts);
-    if not (o.Seed === null or instance(o.Seed, ZZ)) then
-        error("randomCameras: expected Seed an integer (or null), got " | toString o.Seed);
-    if o.Seed =!= null then setRandomSeed o.Seed;
+    if not (o.RandomSeed === null or instance(o.RandomSeed, ZZ)) then
+        error("randomCameras: expected RandomSeed an integer (or null), got " | toString o.RandomSeed);
+    if o.RandomSeed =!= null then setRandomSeed o.RandomSeed;
     for t to o.MaxAttempts - 1 do (
         A := apply(n, i -> if kk === QQ then sub(random(ZZ^3, ZZ^4, Height => o.Height), QQ) else random(kk^3, kk^4));
         if all(A, a -> rank a == 3) and generalPositionFailure apply(A, focalPoint) === null then return A);

@@ -23,8 +23,8 @@ worldRing = memoize((m, kk) -> (x := local X; kk(monoid[flatten apply(m, p -> ap
 -- Strategy "Sparse" (default) eliminates for the sparse normal form A'_i = M_i A_i N of
 -- rigidMultiviewIdeal with the constraints q(N X'_1, ..., N X'_m), which gives the ideal in the
 -- coordinates w'_(p,i) = M_i w_(p,i); ImageCoordinates => "Original" maps it back.  For four
--- coplanar points and two cameras (Proposition 12) this takes 2 s; the elimination with the
--- cameras as given ("Eliminate") had not finished after 12 minutes and 4 GB.
+-- coplanar points and two cameras (Proposition 12) this is what finishes: the elimination with
+-- the cameras as given ("Eliminate") is far slower.
 multiPointIdeal = method(Options => {CoefficientRing => null, Strategy => "Sparse", ImageCoordinates => "Original"})
 multiPointIdeal(List, List) := Ideal => o -> (A, constraints) -> (
     fn := "multiPointIdeal";
@@ -107,7 +107,7 @@ unlabeledImage Ideal := Ideal => J -> (
     trim ideal (map(S, T, toList(12 : 0_S) | gens S)) selectInSubring(1, gens gb K))
 
 -- Corollary 13: the dimension of the closure of psi_A(V) for V = V(constraints) in (P^3)^m.
--- Eliminating the graph takes more than 8 minutes and 3 GB for three points; instead, per
+-- Eliminating the graph is out of reach for three points; instead, per
 -- irreducible component P of V (affine charts X_(p,3) = 1, decompose), a random rational point
 -- x of P (a zero of P plus dim P random affine linear forms with a linear prime) at which P is
 -- smooth (rank of P's Jacobian = codim P), and the rank r of the differential of psi_A on the
@@ -158,5 +158,5 @@ imageDimension(List, List) := HashTable => o -> (A, constraints) -> (
             if any(imgs, v -> v == 0) then continue;
             E := fold((a, b) -> a ++ b, imgs);
             rk = rank(D | E) - #blocks);
-        new HashTable from {"component_dim" => d, "rank" => rk, "certified" => rk === d}))
+        new HashTable from {"componentDim" => d, "rank" => rk, "certified" => rk === d}))
     )

@@ -1,11 +1,10 @@
 -- fan.m2: Remark 5, the multidegrees of a universal Groebner basis.  gfan enumerates every
 -- reduced Groebner basis (the maximal cones of the Groebner fan); their union is the universal
--- Groebner basis.  With Symmetries (coordinate permutations that fix the ideal) gfan lists one
+-- Groebner basis.  With Symmetry (coordinate permutations that fix the ideal) gfan lists one
 -- basis per orbit.
 --
 -- Why not gfanInterface's gfan: it parses every polynomial of every basis into Macaulay2, and
--- for J_A with two cameras gfan prints 2628 bases (one per orbit of the u <-> v swap), 225 MB of
--- text.  A reduced Groebner basis of a multihomogeneous ideal consists of multihomogeneous
+-- for J_A with two cameras gfan prints thousands of bases, hundreds of megabytes of text.  A reduced Groebner basis of a multihomogeneous ideal consists of multihomogeneous
 -- polynomials, so the multidegree of each element is that of its leading monomial: gfan's own
 -- _leadingterms reduces the output to the leading monomials, and only those are read here.
 -- The result is the set of multidegrees of the universal Groebner basis (closed under the
@@ -33,7 +32,7 @@ permutationGroup = gensP -> (
         G = G | fresh);
     G)
 
-groebnerFanDegrees = method(Options => {Symmetries => {}})
+groebnerFanDegrees = method(Options => {Symmetry => {}})
 groebnerFanDegrees Ideal := HashTable => o -> I -> (
     fn := "groebnerFanDegrees";
     R := ring I;
@@ -41,13 +40,13 @@ groebnerFanDegrees Ideal := HashTable => o -> I -> (
     if not (kk === QQ or isFinitePrimeField kk) then error(fn | ": expected coefficients in QQ or ZZ/p, got " | toString kk);
     if not isHomogeneous I then error(fn | ": expected a homogeneous ideal");
     m := numgens R;
-    syms := o.Symmetries;
-    if not instance(syms, List) then error(fn | ": expected Symmetries a list of permutations");
+    syms := o.Symmetry;
+    if not instance(syms, List) then error(fn | ": expected Symmetry a list of permutations");
     for s in syms do (
         if not (instance(s, List) and sort s == toList(0 .. m - 1)) then
-            error(fn | ": Symmetries: " | toString s | " is not a permutation of 0.." | toString(m - 1));
+            error(fn | ": Symmetry: " | toString s | " is not a permutation of 0.." | toString(m - 1));
         if (map(R, R, apply(s, i -> R_i))) I != I then
-            error(fn | ": Symmetries: the permutation " | toString s | " does not fix the ideal"));
+            error(fn | ": Symmetry: the permutation " | toString s | " does not fix the ideal"));
     -- gfan input: names x001, x002, ... of equal length (gfan's parser confuses x1 with x10)
     w := #toString m;
     names := apply(m, i -> "x" | concatenate((w - #toString(i + 1)) : "0") | toString(i + 1));
@@ -74,5 +73,5 @@ groebnerFanDegrees Ideal := HashTable => o -> I -> (
     D := sort unique flatten apply(unique flatten monomialsPerBasis, mm -> (
         e := exps mm;
         apply(group, s -> (f := new MutableList from (m : 0); scan(m, i -> f#(s#i) = e#i); dg toList f))));
-    new HashTable from {"bases" => #monomialsPerBasis, "group_order" => #group,
-        "leading_monomials" => #flatten monomialsPerBasis, "degrees" => D})
+    new HashTable from {"bases" => #monomialsPerBasis, "groupOrder" => #group,
+        "leadingMonomials" => #flatten monomialsPerBasis, "degrees" => D})

@@ -67,23 +67,25 @@ sixteenOctics List := List => o -> A -> (
 -- the choices (j, k, i) have no common zero on V_A, i.e. I_A + (their coordinates) defines the
 -- empty set in (P^2)^n: saturating by each factor's irrelevant ideal gives (1).  Corollary 9's
 -- choices are B_1^12, B_2^12, B_1^13, B_2^13.
-triangulationCover = method(Options => {Rows => {(1,2,1), (1,2,2), (1,3,1), (1,3,2)}})
+triangulationCover = method(Options => {CramerPoints => {(1,2,1), (1,2,2), (1,3,1), (1,3,2)}})
 triangulationCover List := Boolean => o -> A -> (
     fn := "triangulationCover";
     A = checkGeneralPosition(fn, A);
     n := #A;
-    if not all(o.Rows, c -> instance(c, Sequence) and #c == 3 and all(c, x -> instance(x, ZZ))
+    if not all(o.CramerPoints, c -> instance(c, Sequence) and #c == 3 and all(c, x -> instance(x, ZZ))
             and c#0 != c#1 and min(c#0, c#1) >= 1 and max(c#0, c#1) <= n and c#2 >= 1 and c#2 <= 6) then
-        error(fn | ": expected Rows a list of triples (j, k, i), cameras 1 <= j != k <= " | toString n | ", row 1 <= i <= 6");
+        error(fn | ": expected CramerPoints a list of triples (j, k, i), cameras 1 <= j != k <= " | toString n | ", row 1 <= i <= 6");
     I := multiviewIdeal A;
     S := ring I;
     U := pointMatrices S;
-    C := I + ideal flatten apply(o.Rows, c -> flatten entries cramerPoint(triangulationMatrix(A, c#0, c#1, U), c#2));
+    C := I + ideal flatten apply(o.CramerPoints, c -> flatten entries cramerPoint(triangulationMatrix(A, c#0, c#1, U), c#2));
     blocks := apply(n, i -> ideal apply(3, j -> S_(3 * i + j)));
     fold((a, b) -> saturate(a, b), C, blocks) == 1)
 
 -- I_A(u) + I_A(v) inside the rigid ring
-multiviewSquare = A -> (
+multiviewSquare = method()
+multiviewSquare List := Ideal => A -> (
+    A = checkGeneralPosition("multiviewSquare", A);
     n := #A; kk := ring first A;
     R := rigidRing(n, CoefficientRing => kk);
     Iu := multiviewIdeal(A, CoefficientRing => kk, Variable => "u");
@@ -105,12 +107,21 @@ multiviewSquare = A -> (
 -- K' = J_A, and V(K) = V(J_A) in (P^2)^(2n) -- Theorem 7's and Corollary 9's statement, which is
 -- about the multiprojective variety.  (The affine cone of V(K) may have extra components where a
 -- block vanishes: for Corollary 9 and n = 3, some generators of J_A are not in rad K at all.)
-radicalStrategies = {"Octics", "Sixteen"}
+radicalGenerators = {"Octics", "Sixteen"}
+RadicalCertificate = new Type of HashTable
+RadicalCertificate.synonym = "radical certificate"
+net RadicalCertificate := c -> net("RadicalCertificate: " | (if c#"certified" then "certified" else "not certified")
+    | " (" | toString c#"generators" | " generators, "
+    | (if c#"contained" then "contained in J_A" else "NOT contained in J_A") | ", "
+    | (if c#"strategy" == "Saturation" then
+          (if c#"missing" == 0 then "K : B^infinity = J_A" else toString c#"missing" | " generators of J_A outside K : B^infinity")
+      else if c#"power" =!= null then "g^" | toString c#"power" | " in K for every generator g of J_A"
+      else toString c#"missing" | " generators of J_A with no power in K") | ")")
 radicalCertificate = method(Options => {Generators => "Octics", Constraint => null, MaxPower => 3,
         CoefficientRing => null, Strategy => "Powers"})
 radicalCertificate List := HashTable => o -> A -> (
     fn := "radicalCertificate";
-    if not member(o.Generators, radicalStrategies) then
+    if not member(o.Generators, radicalGenerators) then
         error(fn | ": unknown Generators " | toString o.Generators | "; expected \"Octics\" or \"Sixteen\"");
     if not member(o.Strategy, {"Powers", "Saturation"}) then
         error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"Powers\" or \"Saturation\"");
@@ -133,17 +144,17 @@ radicalCertificate List := HashTable => o -> A -> (
     if o.Strategy == "Saturation" then (
         Ks := fold((I, b) -> saturate(I, ideal apply(3, j -> R_(3 * b + j))), K, toList(0 .. 2 * #A - 1));
         missingS := #select(flatten entries gens Jp, g -> g % Ks != 0);
-        return new HashTable from {
+        return new RadicalCertificate from {
             "generators" => #H, "contained" => contained, "strategy" => "Saturation",
-            "saturation_equals_J" => contained and missingS == 0, "missing" => missingS,
+            "saturationEqualsJ" => contained and missingS == 0, "missing" => missingS,
             "certified" => contained and missingS == 0});
     missing := select(flatten entries gens Jp, g -> g % K != 0);
     k := 1;
     while #missing > 0 and k < o.MaxPower do (
         k = k + 1;
         missing = select(missing, g -> g^k % K != 0));
-    new HashTable from {
-        "generators" => #H,
+    new RadicalCertificate from {
+        "generators" => #H, "strategy" => "Powers",
         "contained" => contained,
         "power" => if #missing == 0 then k else null,
         "missing" => #missing,
@@ -172,21 +183,28 @@ classOrbit = d -> (
     us := unique permutations take(d, n); vs := unique permutations drop(d, n);
     unique flatten flatten {apply(us, a -> apply(vs, b -> a | b)), apply(us, a -> apply(vs, b -> b | a))})
 
+-- the classes as a list of hash tables, printed as the paper prints them
+MultidegreeClasses = new Type of List
+MultidegreeClasses.synonym = "list of multidegree classes"
+toString MultidegreeClasses := C -> demark(" ", apply(C, c -> "(" | concatenate apply(c#"class", toString) | "):"
+    | toString c#"count"))
+net MultidegreeClasses := C -> if #C == 0 then net "MultidegreeClasses{}" else
+    stack apply(pack(6, toList C), row -> net demark("  ", apply(row, c ->
+        "(" | concatenate apply(c#"class", toString) | "):" | toString c#"count")))
+
 multidegreeClasses = method()
-multidegreeClasses Ideal := List => J -> multidegreeClasses apply(flatten entries mingens J, degree)
-multidegreeClasses List := List => degs -> (
-    if #degs == 0 then return {};
+multidegreeClasses Ideal := MultidegreeClasses => J -> (
+    if not J.cache#?MultidegreeClasses then
+        J.cache#MultidegreeClasses = multidegreeClasses apply(flatten entries mingens J, degree);
+    J.cache#MultidegreeClasses)
+multidegreeClasses List := MultidegreeClasses => degs -> (
+    if #degs == 0 then return new MultidegreeClasses from {};
     if any(degs, d -> #d % 2 != 0) then error "multidegreeClasses: expected multidegrees in Z^(2n)";
     T := tally degs;
     reps := unique apply(keys T, classRepresentative);
     reps = sort(reps, d -> {sum d, apply(d, x -> -x)});
-    apply(reps, r -> (
+    new MultidegreeClasses from apply(reps, r -> (
         orbit := classOrbit r;
         counts := apply(orbit, d -> if T#?d then T#d else 0);
         new HashTable from {"class" => r, "count" => (if T#?r then T#r else 0), "orbit" => #orbit,
             "total" => sum counts, "constant" => #unique counts == 1})))
-
--- "(110000):1 (111000):1 ..." as the paper prints them
-formatClasses = method()
-formatClasses List := String => C -> demark(" ", apply(C, c -> "(" | concatenate apply(c#"class", toString) | "):"
-    | toString c#"count"))

@@ -24,22 +24,19 @@ rigidSample = (A, count) -> (
         Y := transpose matrix{{q * x#0 + 2 * s, q * x#1 + 2 * t, q * x#2 + s^2 + t^2 - 1, q}};
         apply(A, a -> a * X) | apply(A, a -> a * Y))))
 
--- a basis of (J_A)_d, as a 1 x dim matrix of polynomials, cached per (A, d)
-interpolationCache = new MutableHashTable
-rigidPiece = (A, d, margin) -> (
-    key := (A, d, margin);
-    if not interpolationCache#?key then (
+-- a basis of (J_A)_d, as a 1 x dim matrix of polynomials, kept for the last 64 (A, d)
+interpolationCache = boundedCache 64
+rigidPiece = (A, d, margin) -> cacheLookup(interpolationCache, (A, d, margin), () -> (
         kk := ring first A;
         R := rigidRing(#A, CoefficientRing => kk);
         B := basis(d, R);
-        if numcols B == 0 then return interpolationCache#key = map(R^1, R^0, 0);
+        if numcols B == 0 then return map(R^1, R^0, 0);
         pts := rigidSample(A, numcols B + margin);
         E := matrix apply(pts, pt -> {sub(B, matrix{flatten apply(pt, c -> flatten entries c)})});
-        -- nullSpace of a mutable matrix (FFPACK): 0.1 s for 668 x 648, where ker took 37 s
-        interpolationCache#key = B * sub(matrix nullSpace mutableMatrix sub(E, kk), R));
-    interpolationCache#key)
+        -- nullSpace of a mutable matrix (FFPACK, dense): much faster than ker here
+        B * sub(matrix nullSpace mutableMatrix sub(E, kk), R)))
 
-rigidGeneratorCount = method(Options => {Margin => 20, Seed => null})
+rigidGeneratorCount = method(Options => {Margin => 20, RandomSeed => null})
 rigidGeneratorCount(List, List) := HashTable => o -> (A, d) -> (
     fn := "rigidGeneratorCount";
     A = checkGeneralPosition(fn, A);
@@ -52,7 +49,7 @@ rigidGeneratorCount(List, List) := HashTable => o -> (A, d) -> (
     if any(d, x -> x < 0) then error(fn | ": the multidegree " | toString d | " has negative entries");
     if not (instance(o.Margin, ZZ) and o.Margin >= 1) then
         error(fn | ": expected Margin a positive integer, got " | toString o.Margin);
-    if o.Seed =!= null then setRandomSeed o.Seed;
+    if o.RandomSeed =!= null then setRandomSeed o.RandomSeed;
     R := rigidRing(#A, CoefficientRing => kk);
     F := rigidPiece(A, d, o.Margin);
     below := flatten for b to #d - 1 list (
@@ -66,9 +63,9 @@ rigidGeneratorCount(List, List) := HashTable => o -> (A, d) -> (
 
 -- the multidegrees of total degree t involving every camera, up to relabelling the cameras and
 -- swapping u and v: {(representative, orbit size)}, the representative the largest of its orbit
-fullSupportClasses = method()
-fullSupportClasses(ZZ, ZZ) := List => (n, t) -> (
-    if n < 1 or t < 0 then error("fullSupportClasses: expected n >= 1 and t >= 0, got " | toString(n, t));
+fullSupportOrbits = method()
+fullSupportOrbits(ZZ, ZZ) := List => (n, t) -> (
+    if n < 1 or t < 0 then error("fullSupportOrbits: expected n >= 1 and t >= 0, got " | toString(n, t));
     degs := select(compositions(2 * n, t), d -> all(n, i -> d#i + d#(n + i) > 0));
     perms := permutations n;
     rep := d -> max flatten apply(perms, s -> (

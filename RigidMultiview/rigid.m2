@@ -16,32 +16,9 @@
 -- and mapped back by u'_i -> M_i u_i (a graded automorphism, so minimal generators stay
 -- minimal).  "Eliminate": the same elimination with A and Q as given (the baseline).
 --
--- "TwoStage" (default): the sparse normal form, eliminating X and Y one after the other:
---   K1 = (G_X + Q') cap k[Y, u],   J2 = (K1 + G_Y) cap k[u, v],
--- with G_X, G_Y the minors for X and for Y.  Always J2 is contained in J_A.  Why they agree up to
--- a saturation: with C = k[Y,u]/K1, D = k[X,Y,u]/(G_X + Q') and T = k[Y,v]/G_Y, the quotients by
--- L = K1 + G_Y and by the whole graph ideal are C (x) T and D (x) T over k[Y], and C -> D is
--- injective.  T is flat over k[Y] except where some A'_i Y~ = 0, i.e. at the focal points inside
--- the chart Y_3 = 1 (there the fibre jumps from a point to a P^2); so the kernel of
--- C (x) T -> D (x) T, which is (graph ideal cap k[Y,u,v]) / L, is killed by a power of the
--- product of their maximal ideals m_j.  In normal form A'_1 Y~ = (Y_1, Y_2, 1), so for a linear
--- form l_j vanishing at A'_1 f_j, l_j(v_1) = v_12 l_j(A'_1 Y~) modulo G_Y with l_j(A'_1 Y~) in
--- m_j; hence (prod_j l_j)^N J_A lies in J2, and J_A = J2 : (prod_j l_j)^infinity (the
--- saturation lies in J_A, which is prime and contains no such product).  For n <= 3 no focal
--- point lies in the chart (they are coordinate points with X_3 = 0) and J_A = J2; for n >= 4
--- one saturation by a linear form of v_1 per focal point f_4, f_5, ... .  The first (f_4) is by
--- the variable v_(1,0): stage 2 puts it last in its order, and the saturation is read off the
--- eliminated basis (bayerSaturate); f_5, f_6, ... use saturate.  Measured (ZZ/32003, seed 1):
--- n = 3 in 1.1 s instead of 3.5 s one-stage; n = 4 in about 45 s instead of 125 s: stage 2
--- 38-41 s, Bayer 0.2 s, the map to R 1.2 s, minimal generators by mingens 3.6-6 s (trim, which
--- did the same job before, takes 8.8 s on the same input; saturate took 20 s more before Bayer).
--- Stage 2 for n = 4, by sugar degree: <= 8 1.8 s, 9 +5.6 s, 10 +16.5 s (the basis is then
--- complete), 11-12 +18 s of S-pairs that all reduce to zero.  Tried for stage 2 without gain
--- (same run, default 40 s): block orders {Lex 3, GRevLex} 64 s, y in reverse order 55 s; MGB
--- 83 s, F4 110 s, Strategy => LongPolynomial 39 s; three stages (y_0, then y_1 and y_2) 128 s;
--- the ideals of the four camera triples added to the input 146 s; Y homogenized with the
--- Hilbert-driven gb 30 s, but the Hilbert series needs a basis of that ideal first (grevlex
--- 38-100 s by variable order).
+-- "TwoStage" (default): the sparse normal form, eliminating X and then Y, with one saturation
+-- per focal point inside the chart (n >= 4).  Why this is exact, and the timings: the
+-- documentation node "rigid multiview strategies".
 
 distanceRing = memoize (kk -> (x := local X; y := local Y; kk(monoid[x_0 .. x_3, y_0 .. y_3])))
 
@@ -112,10 +89,9 @@ sparseNormalForm = A -> (
         inverse b_(take(cols, 3))));
     (N, M, apply(#A, i -> M#i * A#i * N)))
 
--- F(M_1 w_1, ..., M_m w_m), the variables of ring F in blocks of three (one per P^2 factor).
--- One ring map substituting all blocks at once expands every monomial into a product of m
--- linear forms (15 s for two dense octics); substituting one block at a time keeps each
--- step a product with a single linear form's power (0.3 s for the same two octics).
+-- F(M_1 w_1, ..., M_m w_m), the variables of ring F in blocks of three (one per P^2 factor),
+-- one block at a time: each step multiplies by powers of one linear form only, where a single
+-- ring map for all blocks expands every monomial into a product of m linear forms (much slower).
 changeImageCoordinates = (F, Ms) -> (
     R := ring F;
     blockVars := apply(#Ms, b -> apply(3, j -> R_(3 * b + j)));
@@ -124,7 +100,8 @@ changeImageCoordinates = (F, Ms) -> (
         F, select(#Ms, b -> Ms#b != 1)))
 
 rigidStrategies = {"TwoStage", "Triples", "Sparse", "Eliminate"}
-rigidCache = new MutableHashTable
+-- the last 16 results (ideals in normalized and in original coordinates)
+rigidCache = boundedCache 16
 
 rigidMultiviewIdeal = method(Options => {Strategy => "TwoStage", Constraint => null, CoefficientRing => null,
         GroebnerStrategy => null, ImageCoordinates => "Original", Verbose => false})
@@ -146,17 +123,16 @@ rigidMultiviewIdeal List := Ideal => o -> A -> (
     key := (A, Q, o.Strategy, o.GroebnerStrategy);
     t0 := cpuTime();
     say := msg -> if o.Verbose then stderr << "-- rigidMultiviewIdeal: " << msg << " (" << cpuTime() - t0 << " s)" << endl;
-    if not rigidCache#?key then rigidCache#key = (if o.Strategy == "TwoStage" then twoStageRigidIdeal
+    (Jp, M) := cacheLookup(rigidCache, key, () -> (if o.Strategy == "TwoStage" then twoStageRigidIdeal
         else if o.Strategy == "Triples" then triplesRigidIdeal
-        else normalizedRigidIdeal)(A, Q, o.Strategy, o.GroebnerStrategy, say);
-    (Jp, M) := rigidCache#key;
+        else normalizedRigidIdeal)(A, Q, o.Strategy, o.GroebnerStrategy, say));
     if o.ImageCoordinates == "Normalized" then return Jp;
     -- back to the original image coordinates: u'_i = M_i u_i
-    if not rigidCache#?(key, "Original") then (
-        rigidCache#(key, "Original") = ideal changeImageCoordinates(gens Jp, M | M);
-        if Jp.cache#?"rigidCertificate" then rigidCache#(key, "Original").cache#"rigidCertificate" = Jp.cache#"rigidCertificate";
-        say "mapped back to the original image coordinates");
-    rigidCache#(key, "Original"))
+    cacheLookup(rigidCache, (key, "Original"), () -> (
+        J := ideal changeImageCoordinates(gens Jp, M | M);
+        if Jp.cache#?"rigidCertificate" then J.cache#"rigidCertificate" = Jp.cache#"rigidCertificate";
+        say "mapped back to the original image coordinates";
+        J)))
 
 -- a Groebner basis of a graph ideal, by gb or by groebnerBasis with the given Strategy
 graphBasis = (I, gbStrategy) -> if gbStrategy === null then gens gb I else groebnerBasis(I, Strategy => gbStrategy)
@@ -187,12 +163,12 @@ normalizedRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
 -- reverse lexicographic with the variable x last on the monomials of E (Bayer): the quotients
 -- g / x^k are a Groebner basis of the saturation, with k the power of x in the leading monomial
 -- (for homogeneous g, x^k divides in(g) exactly when it divides g).  E must be homogeneous for the
--- standard grading.  Written here because M2's saturate recomputes a basis (20 s for n = 4) that
--- the elimination already has.
+-- standard grading.  Written here because M2's saturate recomputes a basis that the elimination
+-- already has.
 bayerSaturate = (E, x) -> (
     i := index x;
     -- x^k divides g exactly, so g / x^k is the contraction of g by x^k; grouped by k, one
-    -- contract per power (dividing each g by `//` took 2.6 s for the 2190 elements of n = 4)
+    -- contract per power (faster than dividing each g by `//`)
     gs := flatten entries E;
     ks := apply(gs, g -> (first exponents leadMonomial g)#i);
     out := new MutableList from gs;
@@ -222,7 +198,7 @@ stageTwo = (S2, K1, uImages, Bs, V, gbStrategy) -> (
     I2 := ideal (map(S2, ring K1, toList(3 : 0_S2) | {S2_0, S2_1, S2_2} | uImages)) K1 + graphMinors(Bs, Y, V);
     selectInSubring(1, graphBasis(I2, gbStrategy)))
 
--- "TwoStage": X, then Y (see the comment at the top for why the saturation makes it exact)
+-- "TwoStage": X, then Y (why the saturation makes it exact: "rigid multiview strategies")
 twoStageRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     kk := ring first A;
     n := #A;

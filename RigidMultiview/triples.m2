@@ -10,38 +10,8 @@
 -- contained in J_A.  For a constraint with Q(X,Y) = Q(Y,X) only S <= T is computed and the rest
 -- is obtained by exchanging u and v.
 --
--- Certificate that J' = J_A (the argument of "TwoStage" in rigid.m2, continued).  In the normal
--- form A'_1 Y~ = (Y_1, Y_2, 1) and A'_2 Y~ = (Y_0, Y_2, 1), so on D(v_12 v_22) the minors for
--- cameras 1 and 2 solve y = rho(v) = (v_20/v_22, v_10/v_12, v_11/v_12), and the stage-2 ideal
--- K1 + G_Y localized there is (y - rho) + J'' with
---   J'' = K1 homogenized in Y and evaluated at Y~(v) = (v_20 v_12, v_10 v_22, v_11 v_22, v_12 v_22)
---         + the 2x2 minors of [A'_i Y~(v) | v_i], i = 1..n.
--- With J2 = (K1 + G_Y) cap k[u,v] and J_A = J2 : l^infinity (rigid.m2, l a linear form of v_1
--- vanishing at the images A'_1 f_j of the focal points in the chart), hence
---   J_A = J'' : (v_12 v_22 l)^infinity        (J'' lies in J_A, which is prime and misses v_12 v_22 l).
--- So if J'' is contained in J' and v_12, v_22 and l are nonzerodivisors modulo J', then
--- J_A is contained in J' : (v_12 v_22 l)^infinity = J', and J' = J_A.  The checks: a Groebner
--- basis of J' for grevlex with v_12 last (v_12 is a nonzerodivisor iff it divides no leading
--- term, Bayer), the normal forms of J'' modulo it, and for the product z = v_22 l (of all the
--- forms l; a product is a nonzerodivisor iff each factor is) the Hilbert series: z is a
--- nonzerodivisor iff HS(R/(J' + z)) = (1 - T^deg z) HS(R/J').  Over ZZ/p the bases are by
--- MathicGB; over QQ by gb, and the basis of J' + z Hilbert-driven with that series, which can
--- only be reached when it is the true one: HS(R/(J' + z)) = HS(R/J') - T^deg z HS(R/(J' : z)) is
--- coefficientwise at least (1 - T^deg z) HS(R/J'), so the driven basis expects at least as many
--- leading terms in each degree as there are and is never cut short; it meets the series exactly
--- when J' : z = J'.
--- Measured (ZZ/32003, seed 1, CPU): n = 3 1.4 s (TwoStage 1.0 s), n = 4 23 s (TwoStage 36 s in
--- the same run): 10 pairs 13 s, basis of the candidate 2.8 s, J'' and codim 1.0 s, the check
--- of z = v_22 v_10 3.5 s, minimal generators 2.8 s.  Before (gb for every basis, one check per
--- factor): n = 4 40 s (basis 13 s, two checks 5 and 6 s).  Also measured: F4 (MathicGB's) for
--- the candidate 37 s, gb 11 s, MathicGB 2.9 s (no gain from its "Threads" option here); each
--- factor of z by its own basis 2.0-2.8 s; substituting z = 0 in a ring without that variable
--- saves the basis what the ring map costs (1.9-2.2 s plus 0.5-1 s); a basis with z last (Bayer)
--- for the checks, 10.3-10.6 s each by gb; minimal generators of each pair before the union, 4 s
--- more; the pairs' stage 2 by saturating J''_(S,T) instead (two Bayer bases by MathicGB), the
--- same 1.0 s per pair.  M2 1.21's tasks (schedule) gave no speed-up for two bases at once
--- (22 s vs 23 s wall) and run no two `run` calls at once; M2 processes for the pairs would
--- need the polynomials as text (toString and value: 20 s each way for the 2144 of n = 4).
+-- The certificate that J' = J_A (nonzerodivisor checks and one ideal membership) and why it
+-- suffices: the documentation node "rigid multiview strategies".
 
 -- J_(S,T), contained in J_A, in the normal form's image coordinates, as a matrix over the ring
 -- of imgs, the images of the variables u_(i,j), v_(i,j) of rigidRing n (in that order)
@@ -106,7 +76,7 @@ rigidCertificate = (A, N, Ap, Q, Jc, R, say) -> (
     checks := {};
     -- a basis of Jc for grevlex with v_12 last, in the standard grading: Jc is multihomogeneous,
     -- so its basis and minimal generators are too (reduction by multihomogeneous elements keeps
-    -- multidegrees), and the Hilbert series is in one variable (n = 4: 1 s, in Z^8 5.5 s); the
+    -- multidegrees), and the Hilbert series is in one variable (much cheaper than in Z^(2n)); the
     -- nonzerodivisor criterion below holds for any grading in which z has positive degree
     (S, toS) := certificateRing R;
     I := ideal(if ring Jc === S then Jc else toS Jc);
@@ -123,24 +93,22 @@ rigidCertificate = (A, N, Ap, Q, Jc, R, say) -> (
     p := poincare monomialIdeal leadTerm G;
     if ok then (
         -- v_(2,2) and the forms l are nonzerodivisors iff their product z is: one basis of J' + z
-        -- from the basis G (n = 4, MGB: 2.8 s for v_(2,2) v_(1,0); each factor alone 2.0-2.8 s;
-        -- substituting z = 0 in a ring without one variable, measured too, saves a linear check
-        -- what the ring map costs)
+        -- from the basis G instead of one per factor
         z := product({v(2,2)} | ls);
         e := p * (1 - (degreesRing S)_0^(first degree toS z));
         nzd := poincare monomialIdeal leadTerm certificateBasis(ideal G + ideal toS z, e) == e;
         checks = append(checks, (toString z | " a nonzerodivisor (Hilbert series)", nzd));
         say("certificate: " | toString z | " a nonzerodivisor: " | toString nzd);
         ok = nzd);
-    -- minimal generators of Jc (only when certified: n = 5 spends most of its time here) from a
-    -- basis computed Hilbert-driven with the series of G, the true one: n = 4 2.0-2.8 s, n = 5 737 s
+    -- minimal generators of Jc (only when certified; for n = 5 the longest step) from a basis
+    -- computed Hilbert-driven with the series of G, the true one
     if not ok then return (ok, null, checks, cd);
     poincare I = p;
     (ok, sub(mingens I, R), checks, cd))
 
 -- a Groebner basis (a matrix) of a homogeneous ideal I over S: by MathicGB (groebnerBasis,
--- Strategy => "MGB") over ZZ/p, p < 2^16 (for larger p groebnerBasis itself uses gb) -- for the certificate's grevlex bases 3-4 times faster than gb
--- (n = 4: the candidate 2.9 s instead of 11.0 s, F4 37 s) --, over QQ (which MGB does not
+-- Strategy => "MGB") over ZZ/p, p < 2^16 (for larger p groebnerBasis itself uses gb; for these
+-- grevlex bases MathicGB is several times faster than gb and than F4), over QQ (which MGB does not
 -- take) by gb, Hilbert-driven when a series numerator is given: a driven basis expects at least
 -- as many leading terms in each degree as there are (the true series of each check is
 -- coefficientwise at least the expected one, see above), so it is never cut short
@@ -148,6 +116,12 @@ certificateBasis = (I, hs) -> (
     if char ring I > 0 then groebnerBasis(I, Strategy => "MGB") else (
         if hs =!= null then poincare I = hs;
         gens gb I))
+
+-- what the certificate of "Triples" checked: {(check, outcome)} and the codimension
+RigidCertificate = new Type of HashTable
+RigidCertificate.synonym = "rigid multiview certificate"
+net RigidCertificate := c -> stack({net("RigidCertificate: J' = J_A, codim " | toString c#"codim")}
+    | apply(c#"checks", ch -> net("  " | ch#0 | ": " | (if ch#1 then "yes" else "NO"))))
 
 -- Strategy "Triples"
 triplesRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
@@ -157,7 +131,7 @@ triplesRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     R := rigidRing(n, CoefficientRing => kk);
     QR := ring Q;
     symmetric := Q == (map(QR, QR, drop(gens QR, 4) | take(gens QR, 4))) Q;
-    -- the pairs straight into the certificate's ring (a ring map of the union costs 1 s, n = 4)
+    -- the pairs straight into the certificate's ring (saves a ring map of their union)
     (CS, toCS) := certificateRing R;
     imgs := apply(gens R, w -> toCS w);
     back := map(R, CS, apply(gens CS, q -> R_(position(imgs, r -> r == q))));
@@ -168,8 +142,7 @@ triplesRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
         if symmetric and S > T then continue;
         E := pairOfTriplesIdeal(Ap, N, Q, S, T, imgs, gbStrategy);
         if symmetric and S != T then {E, swapUV E} else {E});
-    -- overlapping pairs give the same reduced basis elements (n = 4: 4129 polynomials, 2053
-    -- distinct; the basis of the candidate then 12.4 s instead of 14.4 s)
+    -- overlapping pairs give the same reduced basis elements (for n = 4 half of them): kept once
     Jc := matrix{unique flatten apply(flatten pieces, E -> flatten entries E)};
     say("pairs of triples: " | toString numcols Jc | " polynomials");
     (ok, mg, checks, cd) := rigidCertificate(A, N, Ap, Q, Jc, R, say);
@@ -179,6 +152,6 @@ triplesRigidIdeal = (A, Q, strategy, gbStrategy, say) -> (
     J := ideal mg;
     -- kept with the ideal (and its image in the original coordinates): what was checked, and
     -- the codimension read off the certificate's basis
-    J.cache#"rigidCertificate" = new HashTable from {"checks" => checks, "codim" => cd};
+    J.cache#"rigidCertificate" = new RigidCertificate from {"checks" => checks, "codim" => cd};
     say("certified: " | toString numgens J | " minimal generators");
     (J, M))

@@ -4,7 +4,7 @@
 For each package: every ``TEST ///`` block runs as ``check(k, pkg)`` in its own
 fresh M2 process, and the package is installed with ``installPackage`` into a
 temporary prefix with ``RunExamples => true`` so that every documentation
-example runs and a failing one fails the suite.  Prints one line per test and
+example runs and a failing one, or any documentation warning, fails the suite.  Prints one line per test and
 the closing line ``M2 check: N passed, N failed``; exits non-zero on failure.
 """
 
@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-DEFAULT_PACKAGES = ["DistortionVarieties", "RigidMultiview"]
+DEFAULT_PACKAGES = ["AlgebraicVision", "DistortionVarieties", "RigidMultiview"]
 
 
 def m2() -> str:
@@ -66,8 +66,9 @@ def install_docs(pkg: str, timeout: float) -> tuple[bool, float, str]:
         code = (f'installPackage("{pkg}", FileName => "{REPO / (pkg + ".m2")}", InstallPrefix => "{tmp}/", '
                 'RunExamples => true, IgnoreExampleErrors => false, CheckDocumentation => true, MakeInfo => false)')
         rc, out = run_m2(code, timeout, tmp)
-        ok = rc == 0
-        return ok, time.monotonic() - t0, out
+        # a documentation warning (undocumented option, node missing from the menu) fails too
+        warnings = [line for line in out.splitlines() if "-- warning:" in line]
+        return rc == 0 and not warnings, time.monotonic() - t0, out
 
 
 def main() -> int:

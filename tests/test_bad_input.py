@@ -8,7 +8,7 @@ import pytest
 from m2helpers import first_error_line, m2_errors
 
 DV_PREAMBLE = "R = QQ[x,y,z]"
-RM_PREAMBLE = "A = randomCameras(2, Seed => 1); T = QQ[a_0..a_3, b_0..b_3]"
+RM_PREAMBLE = "A = randomCameras(2, RandomSeed => 1); T = QQ[a_0..a_3, b_0..b_3]"
 
 DV_BAD_INPUT = [
     ('distortionIdeal(ideal(x*y-z^2), {1,2})', "has 3 variables"),
@@ -57,14 +57,14 @@ RM_BAD_INPUT = [
     ("randomCameras(3, Height => 0)", "expected Height a positive integer"),
     ("randomCameras(3, MaxAttempts => -5)", "expected MaxAttempts a positive integer"),
     ("randomCameras(3, CoefficientRing => RR)", "expected CoefficientRing QQ or ZZ/p"),
-    ("randomCameras(3, Seed => 1.5)", "expected Seed an integer"),
+    ("randomCameras(3, RandomSeed => 1.5)", "expected RandomSeed an integer"),
     ("distanceConstraint 0", "expected a positive squared distance"),
     ("distanceConstraint(-1)", "expected a positive squared distance"),
     ("distanceConstraint(1, CoefficientRing => RR)", "expected CoefficientRing QQ or ZZ/p"),
     ("rigidMultiviewIdeal(A, CoefficientRing => RR)", "expected CoefficientRing QQ or ZZ/p"),
     ('rigidMultiviewIdeal(A, GroebnerStrategy => "Bogus")', "unknown GroebnerStrategy"),
-    ("rigidMultiviewIdeal randomCameras(2, CoefficientRing => ZZ/2, Seed => 1)", "perfect square"),
-    ("rigidMultiviewIdeal(randomCameras(2, CoefficientRing => ZZ/3, Seed => 1), Constraint => 3 * distanceConstraint 1)",
+    ("rigidMultiviewIdeal randomCameras(2, CoefficientRing => ZZ/2, RandomSeed => 1)", "perfect square"),
+    ("rigidMultiviewIdeal(randomCameras(2, CoefficientRing => ZZ/3, RandomSeed => 1), Constraint => 3 * distanceConstraint 1)",
      "vanishes modulo 3"),
 ]
 
