@@ -49,9 +49,10 @@ def bench_rm(timeout: float, log=print) -> dict:
     log("[rm] rigidMultiviewIdeal: two-stage (default) vs one-stage in the normal form vs plain elimination, "
         "seed 1 cameras ...")
     res = run_script(SCRIPTS["rm"], {"cases": RM_CASES}, timeout=timeout)
-    log(f"Macaulay2 {res['m2_version']}; CPU seconds; ratios = other / two-stage (> 1: two-stage is faster)")
+    log(f"Macaulay2 {res['m2_version']}; CPU seconds; ratios = other / two-stage (> 1: two-stage is faster); "
+        "default/norm. = the default call (original image coordinates) over the normalized one")
     log(f"{'n':>2} {'field':>9} {'gens':>5} {'2-stage':>9} {'1-stage':>9} {'ratio':>6} {'triples':>9} "
-        f"{'ratio':>6} {'map back':>9} {'plain':>9} {'ratio':>7}")
+        f"{'ratio':>6} {'map back':>9} {'default/norm.':>13} {'plain':>9} {'ratio':>7}")
     for r in res["rows"]:
         plain = r.get("ms_eliminate")
         back = r.get("ms_map_back")
@@ -59,10 +60,12 @@ def bench_rm(timeout: float, log=print) -> dict:
         trip = r.get("ms_triples")
         t_ratio = "-" if trip is None else f"{trip / max(r['ms_sparse'], 1):.2f}"
         ratio = f"{plain / max(r['ms_sparse'], 1):7.1f}" if plain is not None else "      -"
+        default = "-" if back is None else f"{(r['ms_sparse'] + back) / max(r['ms_sparse'], 1):.1f}"
         log(f"{r['n']:>2} {r['field']:>9} {r['gens']:>5} {r['ms_sparse'] / 1000:9.2f} {one / 1000:9.2f} "
             f"{one / max(r['ms_sparse'], 1):6.1f} {'-' if trip is None else f'{trip / 1000:.2f}':>9} "
             f"{t_ratio:>6} "
             f"{'-' if back is None else f'{back / 1000:.2f}':>9} "
+            f"{default:>13} "
             f"{'-' if plain is None else f'{plain / 1000:.2f}':>9} {ratio}"
             + ("" if r.get("one_stage_equal", True) else "  (one-stage result differs!)")
             + ("" if r.get("triples_equal", True) else "  (Triples result differs!)"))
@@ -110,11 +113,14 @@ def bench_driver(log=print, seeds: int = 4) -> dict:
     import time
     from pathlib import Path
 
+    import os
+
     from .executors import make_executor
-    from .jobs import run_batch
+    from .jobs import TEST_KINDS_VARIABLE, run_batch
     from .store import Store
     from .sweep import run_sweep
 
+    os.environ[TEST_KINDS_VARIABLE] = "1"  # the trivial M2 job is the test kind "probe" (driver/testing.py)
     out: dict = {}
     t = []
     for k in range(3):
@@ -261,7 +267,7 @@ def bench_interp(timeout: float = 3600.0, log=print, workers_total: int = 7) -> 
     from .sweep import run_sweep
 
     log("[interp] elimination (two-stage, normalized coordinates, ZZ/32003, seed 1) ...")
-    res = run_script(SCRIPTS["rm"], {"cases": [[3, 32003, False], [4, 32003, False]], "one_stage": False,
+    res = run_script(SCRIPTS["rm"], {"cases": [[3, 32003, False], [4, 32003, False]], "one_stage": False, "map_back": False,
                                      "triples": False},
                      timeout=timeout)
     out: dict = {"m2_version": res["m2_version"], "rows": []}

@@ -22,58 +22,20 @@ from .m2run import check_spec, run_script
 
 @dataclass(frozen=True)
 class Kind:
-    """One job kind: its required fields, and either an M2 script (with how a batch maps to one
-    M2 spec and back) or a Python function (a numpy job, run in the worker itself)."""
+    """One job kind: its required fields, and either an M2 job script (driver/m2/, the protocol of
+    driver/m2/jobs.m2: the specs of a batch in, one result per spec out) or a Python function (a
+    numpy job, run in the worker itself)."""
     name: str
     required: dict[str, type | tuple[type, ...]]
     script: str | None = None
-    to_m2: Callable[[list[dict[str, Any]]], dict[str, Any]] | None = None
-    split: Callable[[dict[str, Any], list[dict[str, Any]]], list[Any]] | None = None
     batchable: bool = True
     python: Callable[[dict[str, Any]], Any] | None = None
+    before_batch: Callable[[list[dict[str, Any]]], None] | None = None  # runs in the worker first
 
 
 #: rigidMultiviewIdeal's strategies, for an rm spec's options["strategy"] (checked here so that a typo fails
 #: before M2 starts; tests/test_reproduce_rm.py keeps it equal to rigidStrategies in RigidMultiview/rigid.m2)
 RM_STRATEGIES = ("TwoStage", "Triples", "Sparse", "Eliminate")
-
-
-def _rm_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
-    first = specs[0]
-    opts = dict(first.get("options", {}))
-    seeds = [s["seed"] for s in specs]
-    m2 = {"field": first["field"], "seeds": {str(first["n"]): seeds}}
-    for key, value in opts.items():
-        m2[key] = seeds if key == "remark5_ugb" and value is True else value
-    return m2
-
-
-def _rm_split(out: dict[str, Any], specs: list[dict[str, Any]]) -> list[Any]:
-    rows = out[f"n{specs[0]['n']}"]
-    return [rows[str(s["seed"])] for s in specs]
-
-
-def _section4_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
-    s = specs[0]
-    return {"field": s["field"], "seeds": {}, "section4": s["parts"], "section4_seed": s["seed"]}
-
-
-def _dv_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
-    s = specs[0]
-    return {"seeds": s["seeds"], "eliminate": s["eliminate"], "tables": s["tables"]}
-
-
-def _probe_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
-    return {"jobs": [{k: v for k, v in s.items() if k != "kind"} for s in specs]}
-
-
-def _sections_to_m2(specs: list[dict[str, Any]]) -> dict[str, Any]:
-    first = specs[0]
-    return {"descriptor": first["descriptor"], "field": first["field"], "seeds": [s["seed"] for s in specs]}
-
-
-def _sections_split(out: dict[str, Any], specs: list[dict[str, Any]]) -> list[Any]:
-    return [out["sections"][str(s["seed"])] for s in specs]
 
 
 def _fel(spec: dict[str, Any]) -> Any:
@@ -96,21 +58,16 @@ def _classes(spec: dict[str, Any]) -> Any:
     return run_classes_job(spec)
 
 
+#: the kinds of the papers' sweeps; batchable kinds share one M2 process per batch (same spec but
+#: for the seed)
 KINDS: dict[str, Kind] = {k.name: k for k in [
-    Kind("rm", {"n": int, "seed": int, "field": int}, "rm_tables.m2", _rm_to_m2, _rm_split),
-    Kind("rm_section4", {"seed": int, "field": int, "parts": list}, "rm_tables.m2", _section4_to_m2,
-         lambda out, specs: [out["section4"]], batchable=False),
-    Kind("dv", {"seeds": list, "eliminate": bool, "tables": list}, "dv_tables.m2", _dv_to_m2,
-         lambda out, specs: [out], batchable=False),
-    Kind("dv_section", {"descriptor": str, "seed": int, "field": int}, "dv_sections.m2", _sections_to_m2,
-         _sections_split, batchable=False),
-    Kind("dv_tropical", {"model": str, "symmetry": bool, "seed": int}, "dv_tropical.m2", lambda specs: specs[0],
-         lambda out, specs: [out], batchable=False),
-    Kind("dv_tropical_degree", {"descriptor": str, "seed": int}, "dv_tropical.m2", lambda specs: specs[0],
-         lambda out, specs: [out], batchable=False),
-    Kind("dv_theorem44", {"seed": int}, "dv_tropical.m2", lambda specs: specs[0],
-         lambda out, specs: [out], batchable=False),
-    Kind("probe", {"behaviour": str}, "probe.m2", _probe_to_m2, lambda out, specs: out["results"]),
+    Kind("rm", {"n": int, "seed": int, "field": int}, "rm_jobs.m2"),
+    Kind("rm_section4", {"seed": int, "field": int, "parts": list}, "rm_jobs.m2", batchable=False),
+    Kind("dv", {"seeds": list, "eliminate": bool, "tables": list}, "dv_jobs.m2", batchable=False),
+    Kind("dv_section", {"descriptor": str, "seed": int, "field": int}, "dv_jobs.m2"),
+    Kind("dv_tropical", {"model": str, "symmetry": bool, "seed": int}, "dv_jobs.m2", batchable=False),
+    Kind("dv_tropical_degree", {"descriptor": str, "seed": int}, "dv_jobs.m2", batchable=False),
+    Kind("dv_theorem44", {"seed": int}, "dv_jobs.m2", batchable=False),
     Kind("fel", {"scenario": str, "seed": int, "count": int}, batchable=False, python=_fel),
     Kind("rm_interp", {"model": str, "n": int, "seed": int, "field": int, "max_total": int}, batchable=False,
          python=_interp),
@@ -118,15 +75,29 @@ KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("rm_classes", {"n": int, "seed": int, "field": int, "total": int}, batchable=False, python=_classes),
 ]}
 
+#: set to "1" to make the test kinds of driver.testing runnable (tests and `make bench` do; the
+#: variable reaches worker processes, local or Dask, through their environment)
+TEST_KINDS_VARIABLE = "AVDRIVER_TEST_KINDS"
+
+
+def kinds() -> dict[str, Kind]:
+    """The kinds that run here: :data:`KINDS`, and the test kinds when TEST_KINDS_VARIABLE is set."""
+    import os
+    if os.environ.get(TEST_KINDS_VARIABLE) == "1":
+        from .testing import TEST_KINDS
+        return {**KINDS, **TEST_KINDS}
+    return KINDS
+
 
 def validate(spec: Any) -> dict[str, Any]:
     """Check that ``spec`` is a well-formed job spec; return it, or raise DriverError naming the problem."""
     if not isinstance(spec, dict):
         raise DriverError(f"malformed spec: expected a JSON object, got {spec!r}")
     kind = spec.get("kind")
-    if kind not in KINDS:
-        raise DriverError(f"malformed spec: unknown kind {kind!r}; expected one of {', '.join(sorted(KINDS))}")
-    for field, typ in KINDS[kind].required.items():
+    known = kinds()
+    if kind not in known:
+        raise DriverError(f"malformed spec: unknown kind {kind!r}; expected one of {', '.join(sorted(known))}")
+    for field, typ in known[kind].required.items():
         if field not in spec:
             raise DriverError(f"malformed spec: kind {kind!r} needs field {field!r}: {spec}")
         if not isinstance(spec[field], typ) or isinstance(spec[field], bool) and typ is int:
@@ -150,7 +121,7 @@ def validate(spec: Any) -> dict[str, Any]:
 def batch_key(spec: dict[str, Any]) -> str:
     """Specs with the same key may share one M2 process: everything but the seed agrees."""
     from .store import canonical
-    if not KINDS[spec["kind"]].batchable:
+    if not kinds()[spec["kind"]].batchable:
         return canonical(spec)
     return canonical({k: v for k, v in spec.items() if k != "seed"})
 
@@ -168,19 +139,6 @@ def outcome(spec: dict[str, Any], status: str, *, result: Any = None, reason: st
             "seconds": seconds, "m2_version": m2_version}
 
 
-def _probe_worker_death(specs: list[dict[str, Any]]) -> None:
-    """Test support: a probe with behaviour "die" ends the worker process itself (as a crash
-    or an OOM kill of the worker would); with a "marker" path it does so only the first time."""
-    import os
-    for s in specs:
-        if s["behaviour"] == "die":
-            marker = s.get("marker")
-            if marker is None or not os.path.exists(marker):
-                if marker is not None:
-                    open(marker, "w").close()
-                os._exit(17)
-
-
 def run_batch(specs: list[dict[str, Any]], timeout: float = 3600.0,
               memory_mb: int | None = None) -> list[dict[str, Any]]:
     """Run specs of one kind (one batch) and return one outcome per spec, in order.
@@ -191,11 +149,11 @@ def run_batch(specs: list[dict[str, Any]], timeout: float = 3600.0,
     """
     for s in specs:
         validate(s)
-    kind = KINDS[specs[0]["kind"]]
+    kind = kinds()[specs[0]["kind"]]
     if any(s["kind"] != kind.name for s in specs):
         raise DriverError("run_batch: a batch must hold one kind of job")
-    if kind.name == "probe":
-        _probe_worker_death(specs)
+    if kind.before_batch is not None:
+        kind.before_batch(specs)
     if kind.python is not None:  # numpy jobs: no M2; an exception is the job's failure
         outs = []
         for s in specs:
@@ -211,8 +169,10 @@ def run_batch(specs: list[dict[str, Any]], timeout: float = 3600.0,
     timeout = max([timeout] + [float(s.get("timeout", 0)) for s in specs])
     t0 = time.monotonic()
     try:
-        out = run_script(kind.script, kind.to_m2(specs), timeout=timeout * len(specs), memory_mb=memory_mb)
-        results = kind.split(out, specs)
+        out = run_script(kind.script, {"jobs": specs}, timeout=timeout * len(specs), memory_mb=memory_mb)
+        results = out["results"]
+        if not isinstance(results, list) or len(results) != len(specs):
+            raise KeyError(f"results: expected a list of {len(specs)} results")
     except M2Failure as exc:
         if len(specs) > 1:  # pin the failure on its job; the others still count
             return [o for s in specs for o in run_batch([s], timeout, memory_mb)]

@@ -27,11 +27,11 @@ def git_commit() -> str:
     return head + ("+uncommitted changes" if dirty else "")
 
 
-CODE_FILES = ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiview.m2", "RigidMultiview/*.m2",
-              "driver/m2/*.m2",
+CODE_FILES = ["AlgebraicVision.m2", "DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiview.m2",
+              "RigidMultiview/*.m2", "driver/m2/*.m2",
               # the numpy jobs: solver, its template, scenes
               "driver/minimal.py", "driver/felkernel.py", "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
-              "driver/interp.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json"]
+              "driver/interp.py", "driver/rigidsamples.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json"]
 
 #: the files a job's result depends on, by its kind's group (the kind's name up to the first "_":
 #: "rm_class" is in "rm").  Each group is a part of CODE_FILES; a job's result is recorded with its
@@ -39,10 +39,11 @@ CODE_FILES = ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiv
 #: stale (the bench scripts and the template's generator compute no stored result and are in no
 #: group; tests/test_aggregate.py checks that the groups cover every other file of CODE_FILES)
 CODE_GROUPS: dict[str, list[str]] = {
-    "dv": ["DistortionVarieties.m2", "DistortionVarieties/*.m2", "driver/m2/dv_tables.m2",
-           "driver/m2/dv_sections.m2", "driver/m2/dv_tropical.m2"],
-    "rm": ["RigidMultiview.m2", "RigidMultiview/*.m2", "driver/m2/rm_tables.m2", "driver/m2/cameras.m2",
-           "driver/interp.py", "driver/modp.py", "driver/interpjobs.py"],
+    "dv": ["AlgebraicVision.m2", "DistortionVarieties.m2", "DistortionVarieties/*.m2", "driver/m2/jobs.m2",
+           "driver/m2/dv_jobs.m2"],
+    "rm": ["AlgebraicVision.m2", "RigidMultiview.m2", "RigidMultiview/*.m2", "driver/m2/jobs.m2",
+           "driver/m2/rm_jobs.m2", "driver/m2/cameras.m2", "driver/interp.py", "driver/rigidsamples.py",
+           "driver/modp.py", "driver/interpjobs.py"],
     "fel": ["driver/minimal.py", "driver/felkernel.py", "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
             "driver/data/*.json"],
     "probe": ["driver/m2/probe.m2"],
@@ -79,11 +80,8 @@ def code_version(group: str | None = None) -> str:
 
 
 def current_codes() -> dict[str, frozenset[str]]:
-    """Per group, the code versions whose results count as current: the group's own hash, and
-    the hash of all CODE_FILES (which covers every group's files, so a result recorded with it by
-    the same files is current too; results of earlier drivers carry that one)."""
-    everything = code_version()
-    return {g: frozenset({code_version(g), everything}) for g in CODE_GROUPS}
+    """Per group, the code versions whose results count as current: the group's own hash."""
+    return {g: frozenset({code_version(g)}) for g in CODE_GROUPS}
 
 
 def provenance(profile: str, seeds: list[int], command: str) -> dict[str, Any]:

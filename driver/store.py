@@ -152,18 +152,6 @@ class Store:
                                       args + chunk).rowcount
         return n
 
-    def restamp(self, old: str, new_of_kind) -> int:
-        """Re-record the code version ``old`` of every row as ``new_of_kind(kind)`` (None: keep)."""
-        n = 0
-        with self._db:
-            kinds = [r[0] for r in self._db.execute("SELECT DISTINCT kind FROM jobs WHERE code = ?", (old,))]
-            for kind in kinds:
-                new = new_of_kind(kind)
-                if new is not None and new != old:
-                    n += self._db.execute("UPDATE jobs SET code = ? WHERE code = ? AND kind = ?",
-                                          (new, old, kind)).rowcount
-        return n
-
     # -- reading -----------------------------------------------------------------------------
     def done_hashes(self, hashes: Iterable[str], code: str | Iterable[str] | None = None) -> set[str]:
         """The jobs among ``hashes`` that are done (by code version ``code``, or by one of the

@@ -19,28 +19,18 @@ from .store import Store, spec_hash
 
 @dataclass
 class SweepStats:
-    total: int
-    skipped: int
+    total: int = 0
+    skipped: int = 0
     done: int = 0
     failed: int = 0
+
+    def __add__(self, other: "SweepStats") -> "SweepStats":
+        return SweepStats(self.total + other.total, self.skipped + other.skipped, self.done + other.done,
+                          self.failed + other.failed)
 
     def line(self) -> str:
         return (f"{self.total} jobs: {self.skipped} already in the store, {self.done} done now, "
                 f"{self.failed} failed")
-
-
-def restamp_current(store: Store) -> int:
-    """Rows recorded with the hash of all code files (the drivers before CODE_GROUPS) that equals
-    this checkout's get their group's hash, which the same files give: from then on a change of
-    another group's files leaves them current.  (Rows of other hashes are left as they are.)"""
-    groups = {g: code_version(g) for g in CODE_GROUPS}
-
-    def new_of_kind(kind: str) -> str | None:
-        try:
-            return groups[code_group(kind)]
-        except ValueError:
-            return None
-    return store.restamp(code_version(), new_of_kind)
 
 
 def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: Executor, *,
@@ -51,7 +41,6 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
     unique = {spec_hash(s): s for s in specs}
     # results of other code do not count as done: per kind, of the files its group depends on
     # (provenance.CODE_GROUPS); a result is recorded with its group's code version
-    restamp_current(store)
     codes = current_codes()
     groups = {h: code_group(s["kind"]) for h, s in unique.items()}
     code = {g: code_version(g) for g in set(groups.values())}

@@ -1,6 +1,10 @@
+import os
 import shutil
 
 import pytest
+
+# the driver's test kinds (driver/testing.py: probe) run in this process, its workers and subprocesses
+os.environ["AVDRIVER_TEST_KINDS"] = "1"
 
 
 @pytest.fixture(scope="session")

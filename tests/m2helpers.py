@@ -26,3 +26,16 @@ def m2_errors(package: str, preamble: str, codes: list[str]) -> dict[str, tuple[
 
 def first_error_line(out: str) -> str:
     return next(line for line in out.splitlines() if "error:" in line)
+
+
+def job_results(specs: list[dict], timeout: float = 900) -> list[dict]:
+    """The results of driver job specs run as one batch (each must succeed and have its kind's
+    schema, driver/schemas.py)."""
+    from driver.jobs import run_batch
+    from driver.schemas import validate_result
+    outs = run_batch(specs, timeout=timeout)
+    bad = [(o["spec"], o["error"]) for o in outs if o["status"] != "done"]
+    assert not bad, bad
+    for o in outs:
+        validate_result(o["spec"]["kind"], o["result"])
+    return [o["result"] for o in outs]

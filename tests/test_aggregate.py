@@ -2,17 +2,18 @@
 reported with its seed and a command that recomputes it (synthetic store, no M2)."""
 
 from driver import reproduce as rp
+from driver.papers.rm import RM_SWEEP
 from driver.provenance import code_version
 from driver.store import Store, spec_hash
 
 
 def test_deviating_seed_is_reported_with_its_command(tmp_path, monkeypatch):
     specs = [{"kind": "rm", "n": 2, "seed": s, "field": 32003} for s in (1, 2, 3)]
-    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): specs)
+    monkeypatch.setattr(rp, "sweep_jobs", lambda sweep, profile, only=(): specs)
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         for s in specs:
-            st.record("rm-quick", s, "done", m2_version="1.21", code=code_version(),
+            st.record("rm-quick", s, "done", m2_version="1.21", code=code_version("rm"),
                       result={"num_gens": 12 if s["seed"] == 2 else 11, "codim": 3, "conjecture6": 11})
     summary = rp.report("rm", "quick", tmp_path / "out", "test", store_path=store, log=lambda *a: None)
     page = (tmp_path / "out" / "rm-results.md").read_text()
@@ -26,7 +27,7 @@ def test_deviating_seed_is_reported_with_its_command(tmp_path, monkeypatch):
 
 def test_failed_jobs_are_listed_and_read_not_computed(tmp_path, monkeypatch):
     specs = [{"kind": "rm", "n": 2, "seed": 1, "field": 32003}]
-    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): specs)
+    monkeypatch.setattr(rp, "sweep_jobs", lambda sweep, profile, only=(): specs)
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         st.record("rm-quick", specs[0], "timeout", reason="timeout", error="slow")
@@ -39,14 +40,14 @@ def test_failed_jobs_are_listed_and_read_not_computed(tmp_path, monkeypatch):
 
 def test_results_of_other_code_do_not_count(tmp_path, monkeypatch):
     specs = [{"kind": "rm", "n": 2, "seed": 1, "field": 32003}]
-    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): specs)
+    monkeypatch.setattr(rp, "sweep_jobs", lambda sweep, profile, only=(): specs)
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code="older")
-        assert st.done_hashes([spec_hash(specs[0])], code_version()) == set()
+        assert st.done_hashes([spec_hash(specs[0])], code_version("rm")) == set()
         # the rerun replaces it
-        st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code=code_version())
-        assert st.get(specs[0]).code == code_version()
+        st.record("rm-quick", specs[0], "done", result={"num_gens": 11, "conjecture6": 11}, code=code_version("rm"))
+        assert st.get(specs[0]).code == code_version("rm")
     rp.report("rm", "quick", tmp_path / "out", "test", store_path=store, log=lambda *a: None)
     assert "| 11 | 11 | ✓ |" in (tmp_path / "out" / "rm-results.md").read_text()
 
@@ -54,17 +55,16 @@ def test_results_of_other_code_do_not_count(tmp_path, monkeypatch):
 def test_a_change_of_one_papers_code_leaves_the_others_results_current(tmp_path, monkeypatch):
     """Results are recorded with the code version of their kind's group (provenance.CODE_GROUPS):
     a change of the solver's files (group "fel") leaves an rm result current, a change of the
-    rm files does not; a result recorded with the hash of all files (earlier drivers) counts while
-    no file changed."""
+    rm files does not; a result recorded with the hash of all files (earlier drivers) does not count."""
     import shutil
 
     from driver import provenance as pv
-    from driver.jobs import KINDS
+    from driver.jobs import kinds
     from driver.sweep import run_sweep
 
     # every job kind has a group, and the groups cover every file of CODE_FILES except the bench
     # scripts and the template's generator (which compute no stored result)
-    assert {pv.code_group(k) for k in KINDS} == set(pv.CODE_GROUPS)
+    assert {pv.code_group(k) for k in kinds()} == set(pv.CODE_GROUPS)  # the test kind "probe" too
     root = pv.REPO_ROOT
     files = lambda pats: {p for pat in pats for p in root.glob(pat)}  # noqa: E731
     grouped = set().union(*(files(g) for g in pv.CODE_GROUPS.values()))
@@ -83,7 +83,7 @@ def test_a_change_of_one_papers_code_leaves_the_others_results_current(tmp_path,
         shutil.copy(p, q)
     monkeypatch.setattr(pv, "REPO_ROOT", fake)
     rm_spec = {"kind": "rm", "n": 2, "seed": 1, "field": 32003}
-    monkeypatch.setattr(rp, "paper_jobs", lambda paper, profile, only=(): [rm_spec])
+    monkeypatch.setattr(rp, "sweep_jobs", lambda sweep, profile, only=(): [rm_spec])
     store = tmp_path / "s.sqlite"
     with Store(store) as st:
         st.record("rm-quick", rm_spec, "done", result={"num_gens": 11, "conjecture6": 11},
@@ -92,31 +92,22 @@ def test_a_change_of_one_papers_code_leaves_the_others_results_current(tmp_path,
         (fake / "driver" / "minimal.py").write_text("# the solver changed\n")
         assert pv.code_version() != before_all and pv.code_version("rm") in pv.current_codes()["rm"]
         assert st.done_hashes([spec_hash(rm_spec)], pv.current_codes()["rm"]) == {spec_hash(rm_spec)}
-        computed, _ = rp.assemble("rm", [rm_spec], st)
+        computed, _ = rp.assemble(RM_SWEEP, [rm_spec], st)
         assert computed["n2"]["1"]["num_gens"] == 11
         # a sweep skips it
         stats = run_sweep(st, "rm-quick", [rm_spec], executor=None, progress=False)
         assert (stats.total, stats.skipped) == (1, 1)
         # an rm file changed: the result is stale
         (fake / "RigidMultiview.m2").write_text("-- changed\n")
-        computed, _ = rp.assemble("rm", [rm_spec], st)
+        computed, _ = rp.assemble(RM_SWEEP, [rm_spec], st)
         assert "n2" not in computed
-        # the hash of all files, as earlier drivers recorded it, counts while nothing changes, and
-        # is restamped with the group's hash by the next sweep or report (restamp_current), after
-        # which a change of the solver leaves it current
-        from driver.sweep import restamp_current
+        # the hash of all files (what drivers before the code groups recorded) does not count
         st.record("rm-quick", rm_spec, "done", result={"num_gens": 11, "conjecture6": 11}, code=pv.code_version())
-        other = {"kind": "rm", "n": 2, "seed": 2, "field": 32003}
-        st.record("rm-quick", other, "done", result={"num_gens": 11, "conjecture6": 11}, code="older")
-        assert rp.assemble("rm", [rm_spec], st)[0]["n2"]["1"]["num_gens"] == 11
-        assert restamp_current(st) == 1
-        assert st.get(rm_spec).code == pv.code_version("rm") and st.get(other).code == "older"
-        (fake / "driver" / "minimal.py").write_text("# the solver changed again\n")
-        assert rp.assemble("rm", [rm_spec, other], st)[0]["n2"] == {"1": {"num_gens": 11, "conjecture6": 11}}
+        assert rp.assemble(RM_SWEEP, [rm_spec], st)[0] == {} or "n2" not in rp.assemble(RM_SWEEP, [rm_spec], st)[0]
 
 
 def test_seed_ranges():
-    from driver.reproduce import seed_ranges
+    from driver.profiles import seed_ranges
     assert seed_ranges([3, 1, 2, 5, 7, 8]) == "1-3, 5, 7-8"
     assert seed_ranges(list(range(1, 501))) == "1-500"
     assert seed_ranges([4]) == "4" and seed_ranges(None) == "None"

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from driver.m2run import run_script
+from m2helpers import job_results
 from driver.paperdata import PAPER_DIR, load_notes, load_table
 from driver.report import OK, compare
 
@@ -19,18 +19,18 @@ EXPECTED = Path(__file__).parent / "expected"
 
 @pytest.fixture(scope="module")
 def computed(m2_available):
-    return run_script("dv_tables.m2", {"seeds": [1], "eliminate": False,
-                                       "tables": ["table1", "table2", "table3"]}, timeout=900)
+    [out] = job_results([{"kind": "dv", "seeds": [1], "eliminate": False, "tables": ["table1", "table2", "table3"]}])
+    return out
 
 
 @pytest.mark.parametrize("stem,prefix", [("dv-table1", "table1"), ("dv-table2", "table2")])
 def test_tables_1_and_2_reproduce_every_cell(computed, stem, prefix):
-    """Every cell, the degree on a random linear section (seed 1, dv_sections.m2) included."""
+    """Every cell, the degree on a random linear section (kind dv_section, seed 1) included."""
     table = load_table(PAPER_DIR / f"{stem}.json", prefix)
     rows = {desc: dict(row) for desc, row in computed[prefix].items()}
-    for desc, row in rows.items():
-        out = run_script("dv_sections.m2", {"descriptor": desc, "field": 32003, "seeds": [1]}, timeout=300)
-        row["deg_Xu_sections"] = {"1": out["sections"]["1"]["deg_Xu_section"]}
+    specs = [{"kind": "dv_section", "descriptor": desc, "seed": 1, "field": 32003} for desc in rows]
+    for spec, out in zip(specs, job_results(specs, timeout=300 * len(specs))):
+        rows[spec["descriptor"]]["deg_Xu_sections"] = {"1": out["deg_Xu_section"]}
     bad = [v.cell.ident for v in compare(table, {prefix: rows}, load_notes("dv")) if v.status != OK]
     assert bad == []
 
@@ -55,3 +55,14 @@ def test_tables_1_and_2_ideals_regression(computed):
         t, desc = key.split("/", 1)
         row = computed[t][desc]
         assert {k: row[k] for k in exp} == exp, key
+
+
+def test_examples_and_tropical_jobs_have_their_schemas(m2_available):
+    """The kinds not run above, each validated by job_results against driver/schemas.py."""
+    [ex] = job_results([{"kind": "dv", "seeds": [1], "eliminate": False, "tables": ["examples"]}])
+    assert ex["examples"]["2.1"]["scroll_deg"] == 6 and ex["examples"]["4.1"]["deg_Xu"] == 10
+    fan, deg, thm = job_results([{"kind": "dv_tropical", "model": "F", "symmetry": True, "seed": 0}])[0], \
+        job_results([{"kind": "dv_tropical_degree", "descriptor": "F+lambda", "seed": 0}])[0], \
+        job_results([{"kind": "dv_theorem44", "seed": 0}])[0]
+    assert fan["f_vector"] == [9, 18, 15] and deg["deg_Xu_tropical"] == 8
+    assert all(e["agree"] for e in thm["examples"].values())

@@ -6,14 +6,15 @@ from pathlib import Path
 import pytest
 
 from driver.errors import DriverError
-from driver.m2run import run_script
+from m2helpers import job_results
 
 EXPECTED = json.loads((Path(__file__).parent / "expected" / "rm-n2.json").read_text())
 
 
 @pytest.fixture(scope="module")
 def computed(m2_available):
-    return run_script("rm_tables.m2", {"field": 32003, "seeds": {"2": [1, 2, 3]}}, timeout=900)
+    specs = [{"kind": "rm", "n": 2, "seed": s, "field": 32003} for s in (1, 2, 3)]
+    return {"n2": {str(s["seed"]): r for s, r in zip(specs, job_results(specs))}}
 
 
 @pytest.mark.parametrize("seed", ["1", "2", "3"])
@@ -30,9 +31,9 @@ def test_n2_betti_table_regression(computed, seed):
 
 
 def test_same_seed_same_result(m2_available):
-    spec = {"field": 32003, "seeds": {"2": [7]}}
-    a = run_script("rm_tables.m2", spec, timeout=600)["n2"]["7"]
-    b = run_script("rm_tables.m2", spec, timeout=600)["n2"]["7"]
+    spec = {"kind": "rm", "n": 2, "seed": 7, "field": 32003}
+    [a] = job_results([spec], timeout=600)
+    [b] = job_results([spec], timeout=600)
     a.pop("ms_ideal"), b.pop("ms_ideal")
     assert a == b
 
@@ -40,9 +41,9 @@ def test_same_seed_same_result(m2_available):
 def test_n3_over_QQ_and_ZZp_agree(m2_available):
     # Proposition 3 over QQ and over ZZ/32003 for the same integer cameras (reduced mod p):
     # the same generator degrees, which the reproduction over ZZ/p relies on
-    spec = {"seeds": {"3": [1]}, "integer_cameras": True}
-    qq = run_script("rm_tables.m2", dict(spec, field=0), timeout=900)["n3"]["1"]
-    zp = run_script("rm_tables.m2", dict(spec, field=32003), timeout=900)["n3"]["1"]
+    spec = {"kind": "rm", "n": 3, "seed": 1, "options": {"integer_cameras": True}}
+    [qq] = job_results([dict(spec, field=0)])
+    [zp] = job_results([dict(spec, field=32003)])
     assert qq["num_gens"] == zp["num_gens"] == 177
     assert qq["classes"]["counts"] == zp["classes"]["counts"]
     assert qq["by_total_degree"] == zp["by_total_degree"]
@@ -51,8 +52,8 @@ def test_n3_over_QQ_and_ZZp_agree(m2_available):
 def test_n3_betti_table_regression(m2_available):
     # Table 1: the whole Betti table of S/J_A for n = 3 (about a minute), against our stored values
     expected = json.loads((Path(__file__).parent / "expected" / "rm-n3-betti.json").read_text())
-    row = run_script("rm_tables.m2", {"field": 32003, "seeds": {"3": [1]}, "betti3": True},
-                     timeout=1200)["n3"]["1"]
+    [row] = job_results([{"kind": "rm", "n": 3, "seed": 1, "field": 32003, "options": {"betti3": True}}],
+                        timeout=1200)
     assert row["num_gens"] == 177
     assert row["betti"]["totals"] == expected["totals"]
     assert row["betti"]["rows"] == expected["rows"]
@@ -70,3 +71,8 @@ def test_n3_job_by_strategy_triples(m2_available):
     assert row["certificate"] and all(row["certificate"].values()) and len(row["certificate"]) == 3
     with pytest.raises(DriverError, match="unknown strategy 'Fast' for kind 'rm'"):
         run_batch([{"kind": "rm", "n": 3, "seed": 1, "field": 32003, "options": {"strategy": "Fast"}}])
+
+
+def test_section4_job_has_its_schema(m2_available):
+    [s4] = job_results([{"kind": "rm_section4", "seed": 1, "field": 32003, "parts": ["example14", "corollary13"]}])
+    assert s4["example14"]["sym2_gens"] == 7 and s4["corollary13"]["111"]["dim"] == 6

@@ -10,6 +10,6 @@ spec = fromJSON get scriptCommandLine#1;
 outFile = scriptCommandLine#2;
 needsPackage("RigidMultiview", FileName => realpath(currentFileDirectory | "../..") | "/RigidMultiview.m2");
 kk = ZZ/(spec#"field");
-A = randomCameras(spec#"n", Seed => spec#"seed", CoefficientRing => kk);
+A = randomCameras(spec#"n", RandomSeed => spec#"seed", CoefficientRing => kk);
 lifted = apply(A, a -> apply(entries a, r -> apply(r, x -> (y := lift(x, ZZ); if y < 0 then y + char kk else y))));
 outFile << toJSON(new HashTable from {"m2_version" => version#"VERSION", "cameras" => lifted}) << endl << close;

@@ -83,7 +83,7 @@ dvJob = spec -> (
                 "iterated" => isIteratedConfiguration u})));
 
     if member("examples", wanted) then (
-        stderr << "dv_tables: examples" << endl;
+        stderr << "dv_jobs: examples" << endl;
         ex := new MutableHashTable;
         -- Example 2.1: u = (1,2,3); random curves of degree d, special lines, points
         R := QQ[a,b,c]; u := {1,2,3};
@@ -203,13 +203,13 @@ sectionJob = spec -> (
     (d, t) := timed(() -> sectionDegree(J, RandomSeed => spec#"seed", CoefficientRing => ZZ/p));
     new HashTable from {"deg_Xu_section" => d, "ms" => t})
 
-gfanVersion = () -> (select(lines (runProgram(findProgram("gfan", "gfan _version"), "_version"))#"output",
+gfanProgramVersion = () -> (select(lines (runProgram(findProgram("gfan", "gfan _version"), "_version"))#"output",
     l -> match("^gfan[0-9]", l)))#0
 -- a tropical job's result with the gfan version and its wall time
 withGfan = f -> spec -> (
     if not instance(spec#"seed", ZZ) then error("dv_jobs: seed must be an integer, got " | toString spec#"seed");
     t0 := currentTime();
-    merge(f spec, new HashTable from {"gfan_version" => gfanVersion(), "seconds" => currentTime() - t0}, (x, y) -> y))
+    merge(f spec, new HashTable from {"gfan_version" => gfanProgramVersion(), "seconds" => currentTime() - t0}, (x, y) -> y))
 
 tropicalJob = spec -> (
     nm := spec#"model";

@@ -19,11 +19,13 @@ rows = apply(spec#"cases", c -> (
     (n, p, baseline) := toSequence c;
     kk := if p == 0 then QQ else ZZ/p;
     stderr << "rm_bench: n = " << n << " over " << toString kk << endl;
-    A := randomCameras(n, Seed => 1, CoefficientRing => kk);
+    A := randomCameras(n, RandomSeed => 1, CoefficientRing => kk);
     (Jn, tn) := ms(() -> rigidMultiviewIdeal(A, ImageCoordinates => "Normalized"));
     row := new MutableHashTable from {"n" => n, "field" => toString kk, "gens" => numgens Jn, "ms_sparse" => tn};
-    if n <= 3 then (
-        (J, t) := ms(() -> rigidMultiviewIdeal(A));   -- cached elimination, so this is the map back
+    -- the default call (ImageCoordinates => "Original") after the normalized one: the elimination
+    -- is cached, so this is the change of coordinates back alone (unless "map_back": false)
+    if not (spec#?"map_back" and not spec#"map_back") then (
+        (J, t) := ms(() -> rigidMultiviewIdeal(A));
         row#"ms_map_back" = t);
     -- the one-stage elimination in the same normal form (Strategy "Sparse"), unless the spec
     -- says "one_stage": false
