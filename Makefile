@@ -14,13 +14,16 @@ STAMP   := build/.deps-python
 
 deps: deps-system deps-python
 
-# gcc: the f+E+λ solver's C kernel (driver/fel_kernel.c) is compiled at first use
+# gcc: the f+E+λ solver's C kernel (driver/fel_kernel.c) is compiled at first use.  Without
+# Recommends: macaulay2 recommends TeX, xterm, a browser and more; of them the packages need only
+# gfan and 4ti2, named here
 deps-system:
 	@if ! command -v M2 >/dev/null || ! command -v gfan >/dev/null || ! command -v 4ti2-markov >/dev/null \
 	    || ! command -v cc >/dev/null; then \
 	  echo "make deps: installing Macaulay2, gfan, 4ti2 and gcc from Debian ..."; \
 	  $(SUDO) apt-get update -qq && \
-	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq macaulay2 gfan 4ti2 gcc libc6-dev >/dev/null; \
+	  DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends \
+	    macaulay2 gfan 4ti2 gcc libc6-dev >/dev/null; \
 	fi
 
 deps-python: $(STAMP)
@@ -30,22 +33,29 @@ $(STAMP): pyproject.toml
 	@$(PYTHON) -m pip install -q --disable-pip-version-check --root-user-action=ignore -e '.[test]'
 	@mkdir -p build && touch $@
 
+# the M2 checks and pytest side by side (pytest on both cores too): the M2 side's long
+# installPackage runs overlap pytest's; the M2 log is printed when both are done.  The M2 side
+# runs in a session of its own, so that an interrupt stops all of its M2 processes
 test: deps
-	@status=0; \
-	$(PYTHON) tests/m2check.py || status=1; \
-	$(PYTHON) -m pytest -q tests || status=1; \
+	@mkdir -p build; status=0; \
+	setsid $(PYTHON) tests/m2check.py > build/m2check.log 2>&1 & m2=$$!; \
+	trap 'kill -- -$$m2 2>/dev/null; exit 130' INT TERM; \
+	$(PYTHON) -m pytest -q -n 2 tests || status=1; \
+	wait $$m2 || status=1; \
+	cat build/m2check.log; \
 	exit $$status
 
 test-m2: deps
 	$(PYTHON) tests/m2check.py
 
 test-python: deps
-	$(PYTHON) -m pytest -q tests
+	$(PYTHON) -m pytest -q -n 2 tests
 
+# each paper's sweeps (DV: its algebra, then its solver experiments); one BLAS thread per worker,
+# the workers use the cores
 reproduce-tables: deps
-	$(PYTHON) -m driver reproduce --paper dv --profile $(PROFILE)
+	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver reproduce --paper dv --profile $(PROFILE)
 	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver reproduce --paper rm --profile $(PROFILE)
-	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver reproduce --paper fel --profile $(PROFILE)
 
 bench: deps
 	$(PYTHON) -m driver bench --paper dv

@@ -15,11 +15,16 @@ from pathlib import Path
 
 from . import REPO_ROOT
 from .errors import DriverError
-from .reproduce import DEFAULT_STORE, PAPERS, PROFILES
+from .papers import PAPER_NAMES, SWEEP_PARTS
+from .profiles import PROFILES
+from .reproduce import DEFAULT_STORE
 
 
 def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
-    p.add_argument("--paper", choices=sorted(PAPERS), default="dv", help="which paper (default: dv)")
+    p.add_argument("--paper", choices=PAPER_NAMES, default="dv", help="which paper (default: dv)")
+    p.add_argument("--sweep", choices=SWEEP_PARTS, default=None,
+                   help="one sweep of the paper: algebra (Macaulay2) or solver (DV's f+E+lambda "
+                        "experiments, numpy); default: all of the paper's sweeps")
     p.add_argument("--profile", choices=sorted(PROFILES), default="quick",
                    help="quick (default; reduced repetition counts) or full (the papers' counts)")
     p.add_argument("--store", default=str(DEFAULT_STORE), help=f"results store (default: {DEFAULT_STORE})")
@@ -52,7 +57,7 @@ def _exec_kwargs(args: argparse.Namespace) -> dict:
         raise DriverError(f"--workers must be at least 1, got {args.workers}")
     if args.batch_size < 1:
         raise DriverError(f"--batch-size must be at least 1, got {args.batch_size}")
-    return dict(store_path=Path(args.store), scheduler=args.scheduler, workers=args.workers,
+    return dict(part=args.sweep, store_path=Path(args.store), scheduler=args.scheduler, workers=args.workers,
                 batch_size=args.batch_size, timeout=args.timeout, memory_mb=args.memory_mb,
                 progress=not args.no_progress, only=tuple(args.only))
 
@@ -66,8 +71,8 @@ def _run(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from .reproduce import report
     out = _out_dir(args)
-    summary = report(args.paper, args.profile, out, " ".join(sys.argv), store_path=Path(args.store),
-                     only=tuple(args.only))
+    summary = report(args.paper, args.profile, out, " ".join(sys.argv), part=args.sweep,
+                     store_path=Path(args.store), only=tuple(args.only))
     print(f"wrote {out}: {sum(c['✓'] for c in summary.values())} ✓, "
           f"{sum(c['✗'] for c in summary.values())} ✗")
     return 0
@@ -104,15 +109,17 @@ def _status(args: argparse.Namespace) -> int:
 
 
 def _retry(args: argparse.Namespace) -> int:
-    from .reproduce import paper_jobs, run, sweep_name
+    from .papers import paper_sweeps, sweep_name
+    from .reproduce import run, sweep_jobs
     from .store import Store, spec_hash
     if not Path(args.store).exists():
         raise DriverError(f"no results store at {args.store}")
     only = tuple(args.only)
-    hashes = [spec_hash(s) for s in paper_jobs(args.paper, args.profile, only)] if only else None
     with Store(args.store) as store:
-        n = store.reset_failed(sweep_name(args.paper, args.profile), hashes)
-    print(f"retrying {n} failed job(s) of {sweep_name(args.paper, args.profile)}")
+        for sw in paper_sweeps(args.paper, args.sweep):
+            hashes = [spec_hash(s) for s in sweep_jobs(sw, args.profile, only)] if only else None
+            n = store.reset_failed(sweep_name(sw, args.profile), hashes)
+            print(f"retrying {n} failed job(s) of {sweep_name(sw, args.profile)}")
     stats = run(args.paper, args.profile, **_exec_kwargs(args))
     return 0 if stats.failed == 0 else 3
 
@@ -205,7 +212,7 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="time the packages' strategies against plain elimination",
                        description="Time each table row by the package's strategy and by plain "
                                    "elimination in the same run; print ratios.")
-    b.add_argument("--paper", choices=sorted(PAPERS) + ["driver", "solver", "interp", "tropical"], default="dv",
+    b.add_argument("--paper", choices=list(PAPER_NAMES) + ["driver", "solver", "interp", "tropical"], default="dv",
                    help="dv, rm, driver (job overhead, batching, local pool vs Dask), solver (f+E+λ), "
                         "interp (interpolation vs elimination, 1 vs 2 workers) or tropical (Table 4 with "
                         "and without symmetry)")

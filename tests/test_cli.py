@@ -138,13 +138,17 @@ def test_missing_or_old_gfan_tropical(tmp_path):
 
 
 def test_missing_gfan_says_make_deps(monkeypatch, capsys, tmp_path):
-    """With M2 on PATH but not gfan, the RM reproduction (Remark 5 runs gfan) stops before any
-    job with a message naming gfan and `make deps`; and the package itself says the same."""
+    """With M2 on PATH but not gfan, the DV reproduction (Table 4 runs gfan) and the full RM one
+    (Remark 5) stop before any job with a message naming gfan and `make deps`; and the package
+    itself says the same."""
     bindir = _prefix_without_gfan(tmp_path)
     monkeypatch.setenv("PATH", str(bindir))
-    rc = main(["reproduce", "--paper", "rm", "--out", str(tmp_path / "out"), "--store", str(tmp_path / "s.sqlite")])
-    err = capsys.readouterr().err
-    assert rc != 0 and "gfan" in err and "make deps" in err
+    for paper, profile in (("dv", "quick"), ("rm", "full")):
+        rc = main(["reproduce", "--paper", paper, "--profile", profile, "--out", str(tmp_path / "out"),
+                   "--store", str(tmp_path / "s.sqlite")])
+        err = capsys.readouterr().err
+        assert rc != 0 and "gfan" in err and "make deps" in err
+        assert not (tmp_path / "out").exists()
     out = _m2_in(bindir, tmp_path, 'needsPackage("RigidMultiview", FileName => "' + str(REPO / "RigidMultiview.m2")
                  + '"); R = ZZ/101[a,b]; groebnerFanDegrees ideal(a*b)')
     assert out.returncode != 0 and "gfan not found; install it with `make deps`" in out.stderr, out.stderr

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
 from driver.felreport import (PIXEL_SCALES, SIDEWAYS_GRID, append_fel_sections, deviations, odd_share, paper_histograms,
                               readings_section, sampling_floor, sweep_points, tvd, write_sweep_page)
 from driver.paperdata import PAPER_DIR, load_table
-from driver.reproduce import assemble_fel, fel_jobs
+from driver.papers.fel import assemble_fel, fel_jobs
 from driver.store import Store
 
 TABLE = load_table(PAPER_DIR / "dv-solver.json", "")
@@ -95,7 +97,8 @@ def _synthetic(paper: dict[str, dict[int, float]], specs: list[dict], n: int, se
 
 def test_assembled_report_shows_every_reading_the_floor_and_the_sweep(tmp_path):
     specs = [s for s in fel_jobs("quick") if s.get("seed") in (1, 2) or isinstance(s.get("scene"), dict)]
-    computed, seeds = assemble_fel(specs, _synthetic(paper_histograms(TABLE), specs, 2000))
+    result_of = _synthetic(paper_histograms(TABLE), specs, 2000)
+    computed, seeds = assemble_fel(specs, lambda spec: SimpleNamespace(result=result_of(spec)))
     assert seeds == [1, 2] and computed["default_reading"] == "random-point"
     assert set(computed["readings"]) == {"random-point", "random-point-from-centre", "random-point-7", "centre"}
     assert computed["noise_free"] == computed["readings"]["random-point"]["noise_free"]
@@ -136,7 +139,7 @@ def test_sweep_page_says_when_no_point_fits(tmp_path):
 
 
 def test_report_of_the_fel_sweep_from_a_store(tmp_path):
-    """`report --paper fel` from a store: the readings and the sweep come from the stored jobs of
+    """`report --paper dv --sweep solver` from a store: the readings and the sweep come from the stored jobs of
     the current code; a job of the sweep that is missing leaves its point out."""
     from driver.provenance import code_version
     from driver.reproduce import report
@@ -147,7 +150,7 @@ def test_report_of_the_fel_sweep_from_a_store(tmp_path):
     with Store(tmp_path / "s.sqlite") as store:
         for spec in (s for s in specs if s is not missing):
             store.record("fel-quick", spec, "done", result=result_of(spec), code=code)
-    summary = report("fel", "quick", tmp_path / "out", "test", store_path=tmp_path / "s.sqlite",
+    summary = report("dv", "quick", tmp_path / "out", "test", part="solver", store_path=tmp_path / "s.sqlite",
                      log=lambda *_: None)
     assert summary["dv-solver"]["—"] == 0
     sweep = (tmp_path / "out" / "dv-sideways-sweep.md").read_text()

@@ -10,8 +10,9 @@ from driver.jobs import run_batch
 from driver.paperdata import PAPER_DIR, load_notes, load_table
 from driver.provenance import code_version
 from driver.report import BAD, OK, compare, deviating_runs
-from driver.reproduce import (DV_SECTIONS, TROPICAL_FANS, assemble, dv_jobs, dv_row_tables, recompute_command,
+from driver.papers.dv import (DV_SECTIONS, DV_SWEEP, TROPICAL_FANS, dv_jobs, dv_row_tables, recompute_dv,
                               write_tropical_fans)
+from driver.reproduce import assemble
 from driver.store import Store
 
 
@@ -37,25 +38,25 @@ def test_section_job_runs_and_rejects_bad_input():
 def test_sections_are_assembled_and_a_deviating_seed_is_listed(tmp_path):
     specs = [{"kind": "dv", "seeds": [1, 2], "eliminate": True, "tables": ["table1"]}] + [
         {"kind": "dv_section", "descriptor": "F+lambda", "seed": s, "field": 32003} for s in (1, 2)]
-    code = code_version()
+    code = code_version("dv")
     with Store(tmp_path / "s.sqlite") as store:
         store.record("dv-quick", specs[0], "done", result={"table1": {"F+lambda": {"deg_Xu": 8}}}, code=code)
         store.record("dv-quick", specs[1], "done", result={"deg_Xu_section": 8, "ms": 1}, code=code)
         store.record("dv-quick", specs[2], "done", result={"deg_Xu_section": 9, "ms": 1}, code=code)
-        computed, seeds = assemble("dv", specs, store)
+        computed, seeds = assemble(DV_SWEEP, specs, store)
     assert seeds == [1, 2]
     assert computed["table1"]["F+lambda"] == {"deg_Xu": 8, "deg_Xu_sections": {"1": 8, "2": 9}}
     table = load_table(PAPER_DIR / "dv-table1.json", "table1")
     verdicts = {v.cell.ident: v for v in compare(table, computed, load_notes("dv"))}
     assert verdicts["Table 1/F+lambda/deg_Xu"].status == OK
     assert verdicts["Table 1/F+lambda/deg_Xu_sections"].status == BAD
-    lines = deviating_runs(list(verdicts.values()), recompute_command("dv", specs))
+    lines = deviating_runs(list(verdicts.values()), recompute_dv(specs))
     assert len(lines) == 1 and "table1/F+lambda/deg_Xu_sections/2" in lines[0]
     assert '"descriptor":"F+lambda"' in lines[0] and '"seed":2' in lines[0]
 
 
 def test_tropical_jobs_per_profile():
-    from driver.reproduce import DV_TROPICAL_DEGREES, DV_TROPICAL_MODELS
+    from driver.papers.dv import DV_TROPICAL_DEGREES, DV_TROPICAL_MODELS
     quick, full = dv_jobs("quick"), dv_jobs("full")
     for jobs, prof in ((quick, "quick"), (full, "full")):
         assert [s["model"] for s in jobs if s["kind"] == "dv_tropical"] == DV_TROPICAL_MODELS == ["F", "E", "G", "G'"]
@@ -63,7 +64,7 @@ def test_tropical_jobs_per_profile():
         assert len([s for s in jobs if s["kind"] == "dv_theorem44"]) == 1
     assert "lambda1mu1+F+lambda2mu2" in DV_TROPICAL_DEGREES["full"]
     assert "lambda1mu1+F+lambda2mu2" not in DV_TROPICAL_DEGREES["quick"]
-    assert "E+flambda" in DV_TROPICAL_DEGREES["quick"]
+    assert "E+flambda" not in DV_TROPICAL_DEGREES["quick"] and "E+flambda" in DV_TROPICAL_DEGREES["full"]
     assert {"lambda+E+flambda", "lambda1+E+flambda2"} <= set(DV_TROPICAL_DEGREES["full"])
 
 
@@ -77,7 +78,7 @@ def test_tropical_fans_file(tmp_path):
     path = tmp_path / TROPICAL_FANS
     path.write_text(json.dumps({"provenance": {}, "fans": {"E": {"old": True}}}))
     with Store(tmp_path / "s.sqlite") as store:
-        store.record("dv-quick", specs[0], "done", result=fan, code=code_version())
+        store.record("dv-quick", specs[0], "done", result=fan, code=code_version("dv"))
         write_tropical_fans(path, specs, store, {"command": "make reproduce-tables"})
     out = json.loads(path.read_text())
     assert out["provenance"] == {"command": "make reproduce-tables"} and out["fans"]["E"] == {"old": True}
@@ -101,7 +102,7 @@ def test_tropical_jobs_run_and_land_in_table4(tmp_path):
     assert deg["status"] == "done" and deg["result"]["deg_Xu_tropical"] == 8, deg
     bad = run_batch([{"kind": "dv_tropical", "model": "H", "symmetry": True, "seed": 0}])[0]
     assert bad["status"] == "failed" and "unknown model H" in bad["error"]
-    code = code_version()
+    code = code_version("dv")
     with Store(tmp_path / "s.sqlite") as store:
         store.record("dv-quick", specs[0], "done", result={}, code=code)
         store.record("dv-quick", specs[1], "done", result=r, code=code)
@@ -110,7 +111,7 @@ def test_tropical_jobs_run_and_land_in_table4(tmp_path):
         store.record("dv-quick", gp, "done", code=code, result={
             "dim": 6, "lineality": 1, "f_vector": [32, 213, 603, 780, 390], "multiplicities": {"1": 336, "2": 54}})
         store.record("dv-quick", specs[2], "done", result=deg["result"], code=code)
-        computed, _ = assemble("dv", specs + [gp], store)
+        computed, _ = assemble(DV_SWEEP, specs + [gp], store)
     assert "maximal_cones" not in computed["table4"]["F"] and computed["tropical_degrees"] == {"F+lambda": 8}
     table = load_table(PAPER_DIR / "dv-table4.json", "table4")
     verdicts = {v.cell.ident: v for v in compare(table, computed, load_notes("dv"))}
@@ -118,7 +119,7 @@ def test_tropical_jobs_run_and_land_in_table4(tmp_path):
         assert verdicts[f"Table 4/F/{col}"].status == OK
     assert verdicts["Table 4/G'/dim"].status == OK
     assert verdicts["Table 4/G'/f_vector"].status == BAD and verdicts["Table 4/G'/f_vector"].note == "DV-T4-swap"
-    assert recompute_command("dv", specs + [gp])("table4/G'/f_vector") == \
+    assert recompute_dv(specs + [gp])("table4/G'/f_vector") == \
         "python3 -m driver job '{\"kind\":\"dv_tropical\",\"model\":\"G'\",\"seed\":0,\"symmetry\":true}'"
 
 
@@ -128,11 +129,11 @@ def test_reports_of_a_selection_without_the_main_job(tmp_path):
     from driver.reproduce import paper_jobs, report
 
     Store(tmp_path / "s.sqlite").close()
-    for paper, only in [("dv", ("kind=dv_tropical",)), ("dv", ("kind=dv",)), ("fel", ("seed=1",)),
-                        ("rm", ("kind=rm_section4",))]:
-        assert paper_jobs(paper, "quick", only)
-        out = tmp_path / "-".join((paper,) + only)
-        summary = report(paper, "quick", out, "test", store_path=tmp_path / "s.sqlite", only=only,
+    for paper, part, only in [("dv", "algebra", ("kind=dv_tropical",)), ("dv", "algebra", ("kind=dv",)),
+                              ("dv", "solver", ("seed=1",)), ("rm", None, ("kind=rm_section4",))]:
+        assert paper_jobs(paper, "quick", only, part)
+        out = tmp_path / "-".join((paper, str(part)) + only)
+        summary = report(paper, "quick", out, "test", part=part, store_path=tmp_path / "s.sqlite", only=only,
                          log=lambda *_: None)
         assert summary and all(c["✓"] == 0 for c in summary.values())
         assert "--only" in (out / "README.md").read_text()

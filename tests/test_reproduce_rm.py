@@ -4,23 +4,25 @@ as the paper cells expect."""
 
 from __future__ import annotations
 
-from driver.interp import support_classes
+from driver.rigidsamples import support_orbits
 from driver.provenance import code_version
-from driver.reproduce import assemble, recompute_command, rm_jobs
+from driver.papers.rm import RM_SWEEP, recompute_rm, rm_jobs
+from driver.reproduce import assemble
 from driver.store import Store
 
 
 def test_quick_rm_specs_include_the_interpolation_jobs():
     specs = rm_jobs("quick")
     interp = [s for s in specs if s["kind"] == "rm_interp"]
-    assert {(s["model"], s["n"]) for s in interp} == {("unlabeled", 2), ("rigid", 2), ("rigid", 3)}
+    assert {(s["model"], s["n"]) for s in interp} == {("unlabeled", 2), ("rigid", 2)}  # n = 3: full only
     assert all(s["max_total"] == 8 for s in interp if s["model"] == "rigid")
     classes = [s for s in specs if s["kind"] == "rm_class"]
     # every class of multidegrees involving all k cameras, k = 2..7, total degree 2..8, seed 1
-    assert len(classes) == sum(len(support_classes(k, t)) for k in range(2, 8) for t in range(2, 9))
+    assert len(classes) == sum(len(support_orbits(k, t)) for k in range(2, 8) for t in range(2, 9))
     assert {s["seed"] for s in classes} == {1} and all(len(s["degree"]) == 2 * s["n"] for s in classes)
     assert all(s["field"] == 32003 for s in interp + classes)
     full = rm_jobs("full")
+    assert any(s["kind"] == "rm_interp" and s["model"] == "rigid" and s["n"] == 3 for s in full)
     full_classes = [s for s in full if s["kind"] == "rm_class"]
     assert {s["seed"] for s in full_classes} == {1, 2, 3}
     assert all(sum(s["degree"]) <= 8 for s in full_classes)
@@ -38,7 +40,7 @@ def test_quick_rm_specs_include_the_interpolation_jobs():
 
 
 def _class_result(spec, count):
-    from driver.interp import orbit_size
+    from driver.rigidsamples import orbit_size
     d = spec["degree"]
     return {"n": spec["n"], "degree": "".join(map(str, d)), "total": sum(d), "orbit": orbit_size(d),
             "count": count, "interp_seconds": 0.5}
@@ -49,11 +51,11 @@ def test_assemble_places_results_for_the_paper_cells(tmp_path):
              {"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": 1, "field": 32003, "max_total": 6}]
     # the n = 2 classes of total degree 2 and 8 that carry generators, the rest with none
     pair = [{"kind": "rm_class", "n": 2, "seed": 1, "field": 32003, "degree": list(rep)}
-            for t in range(2, 9) for rep, _ in support_classes(2, t)]
+            for t in range(2, 9) for rep, _ in support_orbits(2, t)]
     triple = [{"kind": "rm_class", "n": 3, "seed": 1, "field": 32003, "degree": list(rep)}
-              for t in range(2, 9) for rep, _ in support_classes(3, t)]
+              for t in range(2, 9) for rep, _ in support_orbits(3, t)]
     counts = {"1100": 1, "2222": 9}
-    code = code_version()
+    code = code_version("rm")
     with Store(tmp_path / "s.sqlite") as store:
         store.record("rm-quick", specs[0], "done", result={"example14": {"sym2_gens": 7}}, code=code)
         store.record("rm-quick", specs[1], "done", result={"new_gens": 9}, code=code)
@@ -63,14 +65,14 @@ def test_assemble_places_results_for_the_paper_cells(tmp_path):
         # the three-camera classes: one of another code version, so no n = 3 row
         for i, s in enumerate(triple):
             store.record("rm-quick", s, "done", result=_class_result(s, 0), code=code if i else "other")
-        computed, _ = assemble("rm", specs + pair + triple, store)
+        computed, _ = assemble(RM_SWEEP, specs + pair + triple, store)
     assert computed["section4"]["1"]["example14"] == {"sym2_gens": 7}
     assert computed["section4"]["1"]["example14_interp"] == {"new_gens": 9}
     row = computed["interp"]["n2"]["1"]
     # (1,1,0,0) has orbit 2 (swapping u and v), (2,2,2,2) orbit 1: Proposition 1's 2 + 9
     assert row["by_total_degree"] == {"2": 2, "8": 9} and row["num_gens"] == 11 and row["involving_all"] == 11
     assert "n3" not in computed["interp"]
-    command_for = recompute_command("rm", specs + pair)
+    command_for = recompute_rm(specs + pair)
     assert '"model":"table2"' in command_for("interp/n2/1/num_gens")
     assert '"model":"unlabeled"' in command_for("section4/1/example14_interp/new_gens")
     assert '"rm_section4"' in command_for("section4/1/example14/sym2_gens")
@@ -80,7 +82,7 @@ def test_conjecture6_section_validates_classes_against_elimination():
     """The interpolation rows are listed, and the count of every class involving all n cameras
     (zero when not listed) is compared with the eliminated ideal's count for the paper's class
     containing it (cameras permuted independently on the u and v sides)."""
-    from driver.reproduce import conjecture6_interp_lines, paper_class
+    from driver.papers.rm import conjecture6_interp_lines, paper_class
     assert paper_class((2, 2, 0, 2, 0, 2)) == (2, 2, 0, 2, 2, 0) and paper_class((0, 0, 1, 1)) == (1, 1, 0, 0) and paper_class((0, 1, 1, 0)) == (1, 0, 1, 0)
     row = {"by_total_degree": {"2": 2, "8": 9}, "num_gens": 11, "max_cameras_involved": 2, "involving_all": 11,
            "jobs": 110, "interp_seconds": 3.0, "skipped": [], "totals": [2, 8],
@@ -112,26 +114,26 @@ def test_degree9_rows_come_from_grouped_jobs(tmp_path):
     into the n{k}_degree9 rows only when every job of k <= n cameras is done, with the number
     of classes the check settled, and the n = 5 row's recompute command is the five-camera job."""
     from driver.interpjobs import grouped_class_specs
-    from driver.reproduce import conjecture6_interp_lines
+    from driver.papers.rm import conjecture6_interp_lines
     jobs = grouped_class_specs(5, 1, 32003, [9])
-    code = code_version()
+    code = code_version("rm")
 
     def result(spec):
         rows = [dict(_class_result({"n": spec["n"], "degree": list(rep)}, 0), certified=True)
-                for rep, _ in support_classes(spec["n"], 9)]
+                for rep, _ in support_orbits(spec["n"], 9)]
         return {"n": spec["n"], "total": 9, "classes": rows, "interp_seconds": 1.0}
     with Store(tmp_path / "s.sqlite") as store:
         for s in jobs:
             if s["n"] != 4:
                 store.record("rm-full", s, "done", result=result(s), code=code)
-        partial, _ = assemble("rm", jobs, store)
+        partial, _ = assemble(RM_SWEEP, jobs, store)
         assert set(partial["interp"]) == {"n2_degree9", "n3_degree9"}
         store.record("rm-full", jobs[1], "done", result=result(jobs[1]), code=code)
-        computed, _ = assemble("rm", jobs, store)
+        computed, _ = assemble(RM_SWEEP, jobs, store)
     row = computed["interp"]["n5_degree9"]["1"]
     assert row["num_gens"] == 0 and row["jobs"] == 4
-    assert row["certified"] == sum(len(support_classes(k, 9)) for k in range(2, 6))
-    assert '"rm_classes"' in recompute_command("rm", jobs)("interp/n5_degree9/1/num_gens")
+    assert row["certified"] == sum(len(support_orbits(k, 9)) for k in range(2, 6))
+    assert '"rm_classes"' in recompute_rm(jobs)("interp/n5_degree9/1/num_gens")
     text = "\n".join(conjecture6_interp_lines(computed))
     assert "Total degree 9, n = 5, seed 1: 0 minimal generators (4 jobs" in text and "settled" in text
 
@@ -139,7 +141,7 @@ def test_degree9_rows_come_from_grouped_jobs(tmp_path):
 def test_validation_per_multidegree():
     """Every multidegree of total degree <= 8 (n = 2): the interpolation's count against the
     elimination's count for the paper class containing it; a difference is shown."""
-    from driver.reproduce import multidegree_validation_lines
+    from driver.papers.rm import multidegree_validation_lines
     elim = {"classes": {"constant_on_orbits": True, "counts": {"1100": 1, "2222": 9}}}
     res = {"degrees": {"1100": 1, "0011": 1, "2222": 9}, "max_total": 8, "skipped": [], "interp_seconds": 2.0}
     text = "\n".join(multidegree_validation_lines({"n2": {"1": elim}, "interp": {"multidegrees_n2": {"1": res}}}))
@@ -181,7 +183,7 @@ def test_only_runs_and_reports_a_selection_of_the_full_profile(tmp_path):
         with pytest.raises(DriverError, match=msg):
             paper_jobs("rm", "full", bad)
     by_degree = {"2": 20, "3": 20, "6": 100, "7": 1200, "8": 3600}
-    code = code_version()
+    code = code_version("rm")
     with Store(tmp_path / "s.sqlite") as store:
         for s in n5[:2]:
             store.record("rm-full", s, "done", code=code,

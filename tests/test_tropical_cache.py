@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from driver import REPO_ROOT
-from driver.reproduce import DV_TROPICAL_MODELS, TROPICAL_FANS
+from driver.papers.dv import DV_TROPICAL_MODELS, TROPICAL_FANS
 from driver.jobs import run_batch
 from m2helpers import m2_run
 
