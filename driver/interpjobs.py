@@ -1,7 +1,7 @@
 """Interpolation jobs (numpy, driver/interp.py) on the cameras of the M2 jobs.
 
 ``{"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": s, "field": p, "max_total": t}``:
-Example 14 for the cameras randomCameras(2, Seed => s) over ZZ/p: the minimal generators of
+Example 14 for the cameras randomCameras(2, RandomSeed => s) over ZZ/p: the minimal generators of
 Sym_2(V_A) and the generators of the unlabeled rigid multiview variety beyond them, per bidegree
 in (a, b) up to total degree t.  ``"model": "rigid"``: the minimal generators of J_A per
 multidegree in Z^(2n) up to total degree t (the validation of the method against ``mingens``).
@@ -13,10 +13,10 @@ elimination jobs with the same seed.
 
 Kind ``rm_class``, ``{"kind": "rm_class", "n": k, "seed": s, "field": p, "degree": [...]}``: the
 minimal generators of J_A in one multidegree (a class representative, 2k entries) for the cameras
-randomCameras(k, Seed => s): the unit of the distributed sweeps.  ``table2_row`` sums class
+randomCameras(k, RandomSeed => s): the unit of the distributed sweeps.  ``table2_row`` sums class
 results into Table 2's row for n cameras: nu_k(t) = sum over the classes of total degree t that
 involve all k cameras of count x orbit, and row(t) = sum_k binomial(n, k) nu_k(t).  Here nu_k
-comes from randomCameras(k, Seed => s) for every k (so the jobs for k cameras serve every row
+comes from randomCameras(k, RandomSeed => s) for every k (so the jobs for k cameras serve every row
 n >= k); each is one generic camera set, and generic k-subsets of n cameras behave alike.
 
 Kind ``rm_classes``, ``{"kind": "rm_classes", "n": k, "seed": s, "field": p, "total": t}``: every
@@ -36,14 +36,14 @@ from typing import Any, Sequence
 import numpy as np
 
 from .errors import DriverError
-from .interp import (Interpolation, TooLarge, generator_counts, orbit_size, rigid_sampler, support_classes,
-                     unlabeled_sampler)
+from .interp import Interpolation, TooLarge, generator_counts
+from .rigidsamples import orbit_size, rigid_sampler, support_orbits, unlabeled_sampler
 
 MODELS = ("unlabeled", "rigid", "table2")
 
 
 def cameras(n: int, seed: int, field: int) -> tuple[list[np.ndarray], str]:
-    """randomCameras(n, Seed => seed) over ZZ/field, and the M2 version that drew them."""
+    """randomCameras(n, RandomSeed => seed) over ZZ/field, and the M2 version that drew them."""
     A, version = _cameras(n, seed, field)
     return [a.copy() for a in A], version
 
@@ -151,7 +151,7 @@ def run_classes_job(spec: dict[str, Any]) -> dict[str, Any]:
     t0 = time.monotonic()
     A, version = cameras(k, seed, field)
     J = Interpolation(rigid_sampler(A, field), (3,) * (2 * k), field, seed=seed)
-    rows = [dict(class_count(J, rep, incremental=True), n=k) for rep, _ in support_classes(k, total)]
+    rows = [dict(class_count(J, rep, incremental=True), n=k) for rep, _ in support_orbits(k, total)]
     return {"n": k, "seed": seed, "field": field, "total": total, "classes": rows, "margin": J.margin,
             "pieces": J.pieces(), "certified": sum(1 for r in rows if r.get("certified")),
             "m2_version": version, "interp_seconds": round(time.monotonic() - t0, 2)}
@@ -160,7 +160,7 @@ def run_classes_job(spec: dict[str, Any]) -> dict[str, Any]:
 def class_specs(max_n: int, seed: int, field: int, totals: Sequence[int]) -> list[dict[str, Any]]:
     """One rm_class job per class of multidegrees involving all k cameras, k = 2..max_n."""
     return [{"kind": "rm_class", "n": k, "seed": seed, "field": field, "degree": list(rep)}
-            for k in range(2, max_n + 1) for t in totals for rep, _ in support_classes(k, t)]
+            for k in range(2, max_n + 1) for t in totals for rep, _ in support_orbits(k, t)]
 
 
 def grouped_class_specs(max_n: int, seed: int, field: int, totals: Sequence[int]) -> list[dict[str, Any]]:
@@ -210,5 +210,5 @@ def _table2(field: int, seed: int, n: int, top: int) -> dict[str, Any]:
         J = Interpolation(rigid_sampler(A, field), (3,) * (2 * k), field, seed=seed)
         for t in totals:
             J.forget_below(t - 1)
-            classes += [dict(class_count(J, rep), n=k) for rep, _ in support_classes(k, t)]
+            classes += [dict(class_count(J, rep), n=k) for rep, _ in support_orbits(k, t)]
     return table2_row(n, classes, totals)

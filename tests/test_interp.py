@@ -9,7 +9,10 @@ from math import comb
 import numpy as np
 import pytest
 
-from driver import interp, modp
+import jsonschema
+
+from driver import interp, modp, rigidsamples
+from driver.schemas import TABLE2_ROW, validate_result
 from driver.interpjobs import cameras, run_interp_job
 from tests.m2helpers import m2_run
 
@@ -52,7 +55,7 @@ def test_exponents_and_veronese():
 
 
 def test_sphere_pairs_are_at_distance_one():
-    X, Y = interp._sphere_pairs(50, np.random.default_rng(0), P)
+    X, Y = rigidsamples._sphere_pairs(50, np.random.default_rng(0), P)
     q = Y[:, 3]
     inv = np.array([pow(int(x), P - 2, P) for x in q])
     diff = (Y[:, :3] * inv[:, None] - X[:, :3]) % P
@@ -62,7 +65,7 @@ def test_sphere_pairs_are_at_distance_one():
 @pytest.fixture(scope="module")
 def n2():
     A, _ = cameras(2, 3, P)
-    return A, interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    return A, interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
 
 
 DEGREES = [(1, 1, 0, 0), (0, 0, 1, 1), (1, 0, 1, 0), (1, 1, 1, 1), (2, 1, 2, 1), (2, 2, 1, 1), (2, 2, 2, 2)]
@@ -71,7 +74,7 @@ DEGREES = [(1, 1, 0, 0), (0, 0, 1, 1), (1, 0, 1, 0), (1, 1, 1, 1), (2, 1, 2, 1),
 def test_dimensions_agree_with_m2(n2):
     """dim J_d by interpolation equals #monomials - hilbertFunction(d, R/J_A) from M2's elimination."""
     _, I = n2
-    code = ("A = randomCameras(2, Seed => 3, CoefficientRing => kk); J = rigidMultiviewIdeal A; "
+    code = ("A = randomCameras(2, RandomSeed => 3, CoefficientRing => kk); J = rigidMultiviewIdeal A; "
             "print toString apply(" + str([list(d) for d in DEGREES]).replace("[", "{").replace("]", "}")
             + ", d -> hilbertFunction(d, J))")
     rc, out = m2_run("RigidMultiview", "kk = ZZ/32003", code)
@@ -87,7 +90,7 @@ def test_generators_n2(n2):
     counts, skipped = interp.generator_counts(I, 4)
     assert counts == {(1, 1, 0, 0): 1, (0, 0, 1, 1): 1} and skipped == []
     assert I.generators((2, 2, 2, 2)) == 9 and I.generators((2, 1, 2, 1)) == 0
-    again = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    again = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
     assert np.array_equal(again.kernel((2, 1, 2, 1)), I.kernel((2, 1, 2, 1)))
 
 
@@ -98,6 +101,7 @@ def test_example14_low_degrees():
     out = run_interp_job({"kind": "rm_interp", "model": "unlabeled", "n": 2, "seed": 1, "field": P, "max_total": 4})
     assert out["sym2_degrees"] == {"11": 3, "03": 1, "12": 1, "21": 1, "30": 1} and out["sym2_gens"] == 7
     assert out["new_degrees"] == {"22": 1} and out["skipped"] == [] and out["m2_version"]
+    validate_result("rm_interp", out)
 
 
 def test_bad_input(n2):
@@ -107,14 +111,14 @@ def test_bad_input(n2):
     with pytest.raises(ValueError, match="negative"):
         I.generators((1, -1, 0, 0))
     with pytest.raises(ValueError, match="too small for the sampling"):
-        interp.Interpolation(interp.rigid_sampler(A, 7), (3, 3, 3, 3), 7)
+        interp.Interpolation(rigidsamples.rigid_sampler(A, 7), (3, 3, 3, 3), 7)
     with pytest.raises(ValueError, match="not 3 x 4"):
-        interp.rigid_sampler([np.zeros((3, 3))], P)
+        rigidsamples.rigid_sampler([np.zeros((3, 3))], P)
     with pytest.raises(ValueError, match="rank 3"):
-        interp.rigid_sampler([np.zeros((3, 4))], P)
+        rigidsamples.rigid_sampler([np.zeros((3, 4))], P)
     with pytest.raises(ValueError, match="two cameras"):
-        interp.unlabeled_sampler(A + A[:1], P)
-    capped = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, max_entries=10_000)
+        rigidsamples.unlabeled_sampler(A + A[:1], P)
+    capped = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3, 3, 3, 3), P, max_entries=10_000)
     with pytest.raises(interp.TooLarge, match=r"multidegree \[2, 2, 2, 2\] needs a \d+ x 1296 evaluation matrix"):
         capped.dim((2, 2, 2, 2))
     counts, skipped = interp.generator_counts(capped, 8, min_total=8)
@@ -122,14 +126,14 @@ def test_bad_input(n2):
     # focal points not in general position: two cameras with one centre, four coplanar centres
     B = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0]])
     with pytest.raises(ValueError, match="cameras 1, 2 coincide"):
-        interp.rigid_sampler([B, 2 * B], P)
+        rigidsamples.rigid_sampler([B, 2 * B], P)
     # focal points e_0, e_1, e_2 and (1, 1, 0, 0) (collinear with e_0, e_1) or (1, 1, 1, 0) (coplanar)
     base = [np.array([[0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]), np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),
             np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]])]
     with pytest.raises(ValueError, match="cameras 1, 2, 4 are collinear"):
-        interp.rigid_sampler(base + [np.array([[1, -1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])], P)
+        rigidsamples.rigid_sampler(base + [np.array([[1, -1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])], P)
     with pytest.raises(ValueError, match="cameras 1, 2, 3, 4 are coplanar"):
-        interp.rigid_sampler(base + [np.array([[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 0, 1]])], P)
+        rigidsamples.rigid_sampler(base + [np.array([[1, -1, 0, 0], [0, 1, -1, 0], [0, 0, 0, 1]])], P)
     from driver.errors import DriverError
     with pytest.raises(DriverError, match="unknown model"):
         run_interp_job({"model": "labeled", "n": 2, "seed": 1, "field": P, "max_total": 2})
@@ -159,15 +163,15 @@ def test_shift_rank_randomized_equals_dense(n2, degree):
 
 def test_shift_rank_n3_and_modulo():
     A, _ = cameras(3, 2, P)
-    J = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * 6, P, seed=2)
+    J = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3,) * 6, P, seed=2)
     for d in [(1, 1, 1, 0, 0, 0), (1, 1, 1, 1, 1, 1), (2, 1, 1, 1, 1, 1), (2, 2, 0, 1, 1, 1)]:
         assert J.generators(d) == J.generators(d, dense=True)
     # the random part is exercised: fewer distinct leading monomials than dim J_d, and for the
     # trilinear degree (1,1,1,0,0,0) the rest of the rank is not zero (7 leading rows, rank 9)
     leads = {c for _, _, lead in J._spanning_sources((1, 1, 1, 0, 0, 0), None) for c in lead.tolist()}
     assert (len(leads), J.shift_rank((1, 1, 1, 0, 0, 0)), J.dim((1, 1, 1, 0, 0, 0))) == (7, 9, 10)
-    sym2 = interp.Interpolation(interp.unlabeled_sampler(A[:2], P, rigid=False), (6, 6), P, seed=2)
-    rigid = interp.Interpolation(interp.unlabeled_sampler(A[:2], P), (6, 6), P, seed=2)
+    sym2 = interp.Interpolation(rigidsamples.unlabeled_sampler(A[:2], P, rigid=False), (6, 6), P, seed=2)
+    rigid = interp.Interpolation(rigidsamples.unlabeled_sampler(A[:2], P), (6, 6), P, seed=2)
     for d in [(2, 2), (3, 2), (2, 3)]:
         assert rigid.generators(d, sym2) == rigid.generators(d, sym2, dense=True)
     assert [rigid.generators(d, sym2) for d in [(2, 2), (3, 2), (2, 3)]] == [1, 4, 4]
@@ -182,7 +186,7 @@ def test_points_are_adaptive_and_kernels_forgotten(n2):
     K = I.kernel(d)
     hf = I.monomial_count(d) - K.shape[0]
     assert I.points_used(d) >= hf + I.margin and I.points_used(d) < I.monomial_count(d) + I.margin
-    fresh = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    fresh = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
     before = fresh.generators(d)
     fresh.forget_below(8)
     assert not any(sum(e) < 8 for e in fresh._kernels)
@@ -200,6 +204,8 @@ def test_class_jobs_sum_to_table2_rows():
     outs = [o for s in specs for o in run_batch([s])]
     assert all(o["status"] == "done" for o in outs)
     res = [o["result"] for o in outs]
+    for r in res:
+        validate_result("rm_class", r)
     two, three = table2_row(2, res, range(2, 9)), table2_row(3, res, range(2, 8))
     assert (two["by_total_degree"], two["num_gens"]) == ({"2": 2, "8": 9}, 11)
     assert three["by_total_degree"] == {"2": 6, "3": 2, "6": 1, "7": 24} and three["num_gens"] == 33
@@ -236,9 +242,9 @@ def test_support_classes_match_the_brute_force_orbits():
         return sorted(reps.items(), reverse=True)
     for n in (2, 3, 4):
         for t in range(1, 9):
-            assert interp.support_classes(n, t) == brute(n, t)
-    assert all(interp.orbit_size(r) == o for r, o in interp.support_classes(5, 8))
-    assert [len(interp.support_classes(7, t)) for t in (7, 8)] == [4, 11]
+            assert rigidsamples.support_orbits(n, t) == brute(n, t)
+    assert all(rigidsamples.orbit_size(r) == o for r, o in rigidsamples.support_orbits(5, 8))
+    assert [len(rigidsamples.support_orbits(7, t)) for t in (7, 8)] == [4, 11]
 
 
 def test_leads_equal_the_eliminated_leading_monomials(n2):
@@ -246,8 +252,8 @@ def test_leads_equal_the_eliminated_leading_monomials(n2):
     piece) are those of the piece's own elimination, and a piece with a minimal generator (the
     bilinear form, the octics) is never settled by the check."""
     A, _ = n2
-    J = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
-    ref = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    J = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
+    ref = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=3)
     for d in [(1, 1, 0, 0), (1, 1, 1, 1), (2, 1, 2, 1), (2, 2, 2, 1), (2, 2, 2, 2), (3, 1, 2, 2)]:
         ref.kernel(d)
         assert np.array_equal(J.leads(d), np.sort(ref._lead_cols[d])), d
@@ -262,10 +268,10 @@ def test_incremental_counts_equal_the_local_ones():
     n = 2 up to total degree 8 (Table 2's row: 11) and n = 3 up to total degree 6."""
     for k, top in ((2, 8), (3, 6)):
         A, _ = cameras(k, 1, P)
-        inc = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * (2 * k), P, seed=1)
-        loc = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * (2 * k), P, seed=1)
+        inc = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3,) * (2 * k), P, seed=1)
+        loc = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3,) * (2 * k), P, seed=1)
         for t in range(2, top + 1):
-            for d, _ in interp.support_classes(k, t):
+            for d, _ in rigidsamples.support_orbits(k, t):
                 assert inc.generators(d, incremental=True) == loc.generators(d), (k, d)
 
 
@@ -274,12 +280,13 @@ def test_classes_job_and_its_bad_input():
     rm_class jobs, reproducible; the assembled degree-9-style row; clear errors."""
     from driver.interpjobs import class_specs, grouped_class_specs, table2_row
     from driver.jobs import run_batch
-    from driver.reproduce import assemble_classes
+    from driver.papers.rm import assemble_classes
     spec = grouped_class_specs(3, 1, P, [6])[0]
     assert spec == {"kind": "rm_classes", "n": 3, "seed": 1, "field": P, "total": 6}
     out = run_batch([spec])[0]
     assert out["status"] == "done", out
     res = out["result"]
+    validate_result("rm_classes", res)
     singles = [run_batch([s])[0]["result"] for s in class_specs(3, 1, P, [6]) if s["n"] == 3]
     assert [(r["degree"], r["count"]) for r in res["classes"]] == [(r["degree"], r["count"]) for r in singles]
     assert sum(r["count"] * r["orbit"] for r in res["classes"]) == 1     # Table 2, n = 3, degree 6
@@ -288,6 +295,7 @@ def test_classes_job_and_its_bad_input():
     assert again["classes"] == res["classes"]
     two = [(s, run_batch([s])[0]["result"]) for s in grouped_class_specs(2, 1, P, [6])]
     rows = assemble_classes({1: [(spec, res)] + two})
+    jsonschema.validate(rows["n3"]["1"], TABLE2_ROW)
     assert rows["n3"]["1"]["by_total_degree"] == {"6": 1}
     assert rows["n3"]["1"]["certified"] == res["certified"] + sum(r["certified"] for _, r in two)
     assert table2_row(3, res["classes"], [6])["involving_all"] == 1
@@ -301,7 +309,7 @@ def test_leads_over_the_memory_cap_is_skipped():
     """A piece whose check matrix exceeds the cap is reported as skipped, not a crash."""
     from driver.interpjobs import class_count
     A, _ = cameras(2, 1, P)
-    J = interp.Interpolation(interp.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=1, max_entries=20_000)
+    J = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3, 3, 3, 3), P, seed=1, max_entries=20_000)
     row = class_count(J, (2, 2, 2, 2), incremental=True)
     assert "count" not in row and row["skipped"]["columns"] > 0
 
@@ -312,10 +320,10 @@ def test_counts_are_constant_on_orbits():
     generators in total degrees 3, 6 and 7 (Table 2: 2 x 1, 1, 6 x 3 + 6 x 1 = 24), and of a
     class without, has the same count."""
     A, _ = cameras(3, 1, P)
-    J = interp.Interpolation(interp.rigid_sampler(A, P), (3,) * 6, P, seed=1)
+    J = interp.Interpolation(rigidsamples.rigid_sampler(A, P), (3,) * 6, P, seed=1)
     expected = {(1, 1, 1, 0, 0, 0): 1, (1, 1, 1, 1, 1, 1): 1, (2, 2, 0, 1, 1, 1): 3, (2, 1, 1, 1, 1, 1): 1,
                 (2, 1, 1, 1, 1, 0): 0}
     for rep, count in expected.items():
-        members = interp.orbit_members(rep)
-        assert len(members) == interp.orbit_size(rep) and interp.class_representative(rep) == rep
+        members = rigidsamples.orbit_members(rep)
+        assert len(members) == rigidsamples.orbit_size(rep) and rigidsamples.orbit_representative(rep) == rep
         assert {d: J.generators(d, incremental=True) for d in members} == {d: count for d in members}, rep
