@@ -38,6 +38,22 @@ def test_unknown_paper_is_an_error():
     assert out.returncode != 0 and "invalid choice" in out.stderr
 
 
+def test_sweeps_of_a_paper(tmp_path, capsys):
+    """DV has two sweeps (its algebra and the f+E+lambda solver experiments), RM one; asking for
+    a sweep a paper does not have, or for the old paper name fel, is a clear error."""
+    from driver.errors import DriverError
+    from driver.papers import paper_sweeps
+    assert [s.name for s in paper_sweeps("dv")] == ["dv", "fel"]
+    assert [s.name for s in paper_sweeps("dv", "solver")] == ["fel"] and [s.name for s in paper_sweeps("rm")] == ["rm"]
+    with pytest.raises(DriverError, match="DV's solver sweep: use --paper dv --sweep solver"):
+        paper_sweeps("fel")
+    rc = main(["run", "--paper", "rm", "--sweep", "solver", "--store", str(tmp_path / "s.sqlite")])
+    assert rc == 1 and "paper 'rm' has no sweep 'solver'" in capsys.readouterr().err
+    assert not (tmp_path / "s.sqlite").exists()
+    out = run("run", "--paper", "fel")
+    assert out.returncode != 0 and "invalid choice" in out.stderr
+
+
 def test_malformed_job_specs(capsys):
     assert main(["job", "{not json"]) == 1
     assert "malformed spec: not JSON" in capsys.readouterr().err
