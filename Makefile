@@ -33,16 +33,13 @@ $(STAMP): pyproject.toml
 	@$(PYTHON) -m pip install -q --disable-pip-version-check --root-user-action=ignore -e '.[test]'
 	@mkdir -p build && touch $@
 
-# the M2 checks and pytest side by side (pytest on both cores too): the M2 side's long
-# installPackage runs overlap pytest's; the M2 log is printed when both are done.  The M2 side
-# runs in a session of its own, so that an interrupt stops all of its M2 processes
+# the M2 checks (two M2 processes at a time), then pytest on both cores (pytest-xdist).  Side by
+# side the two took longer (858 s against about 690 s one after the other): four processes on two
+# cores
 test: deps
-	@mkdir -p build; status=0; \
-	setsid $(PYTHON) tests/m2check.py > build/m2check.log 2>&1 & m2=$$!; \
-	trap 'kill -- -$$m2 2>/dev/null; exit 130' INT TERM; \
+	@status=0; \
+	$(PYTHON) tests/m2check.py || status=1; \
 	$(PYTHON) -m pytest -q -n 2 tests || status=1; \
-	wait $$m2 || status=1; \
-	cat build/m2check.log; \
 	exit $$status
 
 test-m2: deps
