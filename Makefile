@@ -33,9 +33,8 @@ $(STAMP): pyproject.toml
 	@$(PYTHON) -m pip install -q --disable-pip-version-check --root-user-action=ignore -e '.[test]'
 	@mkdir -p build && touch $@
 
-# the M2 checks (two M2 processes at a time), then pytest on both cores (pytest-xdist).  Side by
-# side the two took longer (858 s against about 690 s one after the other): four processes on two
-# cores
+# the M2 checks (two M2 processes at a time), then pytest on both cores (pytest-xdist); side by
+# side they put four processes on two cores and took longer
 test: deps
 	@status=0; \
 	$(PYTHON) tests/m2check.py || status=1; \
