@@ -33,20 +33,20 @@ $(STAMP): pyproject.toml
 	@$(PYTHON) -m pip install -q --disable-pip-version-check --root-user-action=ignore -e '.[test]'
 	@mkdir -p build && touch $@
 
-# the M2 checks (two M2 processes at a time), then pytest on both cores (pytest-xdist, each
-# module on one worker, so that a module's fixtures are computed once); side by
-# side they put four processes on two cores and took longer
+# the M2 checks (two M2 processes at a time), then pytest on both cores (pytest-xdist, tests
+# spread one by one: keeping a module on one worker left one worker with the long M2 module);
+# side by side the two put four processes on two cores and took longer
 test: deps
 	@status=0; \
 	$(PYTHON) tests/m2check.py || status=1; \
-	$(PYTHON) -m pytest -q -n 2 --dist loadscope tests || status=1; \
+	$(PYTHON) -m pytest -q -n 2 tests || status=1; \
 	exit $$status
 
 test-m2: deps
 	$(PYTHON) tests/m2check.py
 
 test-python: deps
-	$(PYTHON) -m pytest -q -n 2 --dist loadscope tests
+	$(PYTHON) -m pytest -q -n 2 tests
 
 # each paper's sweeps (DV: its algebra, then its solver experiments); one BLAS thread per worker,
 # the workers use the cores
