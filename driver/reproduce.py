@@ -62,9 +62,9 @@ def run(paper: str, profile_name: str, *, part: str | None = None, store_path: P
     jobs = {sw.name: sweep_jobs(sw, profile_name, only) for sw in sweeps}
     if any(sw.needs_m2 and jobs[sw.name] for sw in sweeps):
         m2_executable()  # a missing M2 is a clear error before any job starts
-    if any(s.get("options", {}).get("remark5_ugb") or s["kind"].startswith("dv_tropical")
+    if any(s.get("options", {}).get("remark5_ugb") or s["kind"] in ("dv_tropical", "dv_tropical_degree", "dv_theorem44")
            for specs in jobs.values() for s in specs):
-        gfan_executable()  # likewise gfan, which Remark 5's and Table 4's jobs run
+        gfan_executable()  # likewise gfan, which Remark 5's and the tropical jobs run
     total = SweepStats()
     with Store(store_path) as store, make_executor(scheduler, workers) as ex:
         for sw in sweeps:
@@ -126,7 +126,7 @@ def report_sweep(sw: Sweep, profile: str, out_dir: Path, command: str, *, store_
         log(f"[{sw.paper}] {stem}: {c[OK]} {OK}  {c[BAD]} {BAD}  {c[MISSING]} not computed")
     if sw.sections is not None:
         with Store(store_path) as store:
-            sw.sections(out_dir, computed, prov, specs, store)
+            sw.sections(out_dir, computed, prov, specs, result_reader(store))
     write_summary(out_dir, sw.name, summary, prov, failed)
     return summary
 

@@ -12,7 +12,7 @@ from driver.provenance import code_version
 from driver.report import BAD, OK, compare, deviating_runs
 from driver.papers.dv import (DV_SECTIONS, DV_SWEEP, TROPICAL_FANS, dv_jobs, dv_row_tables, recompute_dv,
                               write_tropical_fans)
-from driver.reproduce import assemble
+from driver.reproduce import assemble, result_reader
 from driver.store import Store
 
 
@@ -79,7 +79,7 @@ def test_tropical_fans_file(tmp_path):
     path.write_text(json.dumps({"provenance": {}, "fans": {"E": {"old": True}}}))
     with Store(tmp_path / "s.sqlite") as store:
         store.record("dv-quick", specs[0], "done", result=fan, code=code_version("dv"))
-        write_tropical_fans(path, specs, store, {"command": "make reproduce-tables"})
+        write_tropical_fans(path, specs, result_reader(store), {"command": "make reproduce-tables"})
     out = json.loads(path.read_text())
     assert out["provenance"] == {"command": "make reproduce-tables"} and out["fans"]["E"] == {"old": True}
     assert out["fans"]["F"]["maximal_cones"] == [[0]] and out["fans"]["F"]["code_version"] == code_version("dv")

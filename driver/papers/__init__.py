@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import DriverError
-from ..store import JobRecord, Store
+from ..store import JobRecord
 
 Spec = dict[str, Any]
 #: a spec's record if it holds a result of the current code, else None
@@ -32,8 +32,8 @@ class Sweep:
     computed_by: str                            # for the provenance: the M2 script or Python module
     needs_m2: bool = True
     recompute: Callable[[list[Spec]], Callable[[str], str | None]] | None = None
-    # extra report sections: (out_dir, computed, provenance, specs, store)
-    sections: Callable[[Path, dict[str, Any], dict[str, Any], list[Spec], Store], None] | None = None
+    # extra report sections: (out_dir, computed, provenance, specs, result_of)
+    sections: Callable[[Path, dict[str, Any], dict[str, Any], list[Spec], ResultOf], None] | None = None
 
 
 def _sweeps() -> dict[str, tuple[Sweep, ...]]:

@@ -10,7 +10,7 @@ from ..paperdata import PAPER_DIR, load_table
 from ..profiles import get_profile
 from ..provenance import code_version
 from ..report import insert_section
-from ..store import Store, canonical
+from ..store import canonical
 from . import ResultOf, Spec, Sweep
 
 TABLES = (("dv-table1", "table1"), ("dv-table2", "table2"), ("dv-table3", "table3"),
@@ -106,7 +106,7 @@ def recompute_dv(specs: list[Spec]):
     return lambda where: (f"python3 -m driver job '{canonical(by_place[where])}'" if where in by_place else None)
 
 
-def write_tropical_fans(path: Path, specs: list[Spec], store: Store, prov: dict[str, Any]) -> None:
+def write_tropical_fans(path: Path, specs: list[Spec], result_of: ResultOf, prov: dict[str, Any]) -> None:
     """The fans of the dv_tropical jobs with a result of the current code, each with the job that
     recomputes it; models without one keep their earlier entry only if the file has it (it is
     never dropped silently: the entry says which code computed it)."""
@@ -116,10 +116,10 @@ def write_tropical_fans(path: Path, specs: list[Spec], store: Store, prov: dict[
     for spec in specs:
         if spec["kind"] != "dv_tropical":
             continue
-        rec = store.get(spec)
-        if rec is not None and rec.status == "done" and rec.code == code:
+        rec = result_of(spec)
+        if rec is not None:
             fans[spec["model"]] = {**{k: rec.result[k] for k in FAN_KEYS if k in rec.result},
-                                   "m2_version": rec.m2_version, "code_version": code, "seed": spec["seed"],
+                                   "m2_version": rec.m2_version or rec.result.get("m2_version"), "code_version": code, "seed": spec["seed"],
                                    "recompute": f"python3 -m driver job '{canonical(spec)}'"}
         elif spec["model"] in old:
             fans[spec["model"]] = old[spec["model"]]
@@ -141,10 +141,10 @@ def append_printed_u33(page: Path, computed: dict[str, Any]) -> None:
 
 
 def dv_sections(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any], specs: list[Spec],
-                store: Store) -> None:
+                result_of: ResultOf) -> None:
     if "table3_printed_u33" in computed and "table3" in computed:
         append_printed_u33(out_dir / "dv-table3.md", computed)
-    write_tropical_fans(out_dir / TROPICAL_FANS, specs, store, prov)
+    write_tropical_fans(out_dir / TROPICAL_FANS, specs, result_of, prov)
 
 
 DV_SWEEP = Sweep("dv", "dv", "algebra", TABLES, dv_jobs, assemble_dv, "driver/m2/dv_jobs.m2",

@@ -8,7 +8,6 @@ from typing import Any
 
 from ..paperdata import PAPER_DIR, load_table
 from ..profiles import get_profile
-from ..store import Store
 from . import ResultOf, Spec, Sweep
 
 #: the f+E+λ experiments (numpy jobs): per scene reading (driver.scenes.SCENE_MODELS; the first is
@@ -76,7 +75,7 @@ def assemble_fel(specs: list[Spec], result_of: ResultOf) -> tuple[dict[str, Any]
 
 
 def fel_sections(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any], specs: list[Spec],
-                 store: Store) -> None:
+                 result_of: ResultOf) -> None:
     from ..felreport import append_fel_sections
     append_fel_sections(out_dir, computed, load_table(PAPER_DIR / "dv-solver.json", ""), prov)
 

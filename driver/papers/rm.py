@@ -11,7 +11,7 @@ from ..rigidsamples import support_orbits
 from ..interpjobs import class_specs, grouped_class_specs, table2_row
 from ..profiles import get_profile
 from ..report import insert_section
-from ..store import Store, canonical
+from ..store import canonical
 from . import ResultOf, Spec, Sweep
 
 TABLES = (("rm-results", ""), ("rm-table2", ""))
@@ -328,7 +328,7 @@ def append_betti_tables(page: Path, computed: dict[str, Any]) -> None:
 
 
 def rm_sections(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any], specs: list[Spec],
-                store: Store) -> None:
+                result_of: ResultOf) -> None:
     append_betti_tables(out_dir / "rm-results.md", computed)
     append_conjecture6(out_dir / "rm-table2.md", computed)
 
