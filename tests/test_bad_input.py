@@ -18,6 +18,8 @@ DV_BAD_INPUT = [
     ('distortionIdeal(ideal(x*y-z^2), {})', "nonempty"),
     ('distortionIdeal(ideal(x*y-z^2), {{{0}}, {}, {{1}}})', "u_1 is empty"),
     ('distortionIdeal(ideal(x*y-z^2), {{{0}}, {{0,1}}, {{1}}})', "mixed length"),
+    ('weightedInitialIdeal(ideal(x*y-z^2), {1,2})', "expected u a list of 3 nonnegative integers"),
+    ('weightedInitialIdeal(ideal(x*y-z^2), {1,-2,0})', "expected u a list of 3 nonnegative integers"),
     ('distortionIdeal(ideal(x*y-z), {0,1,1})', "not homogeneous"),
     ('distortionIdeal(ideal(x*y-z^2), {0,1,1}, Strategy => "Magic")', "unknown Strategy"),
     ('distortionIdeal(ideal(x*y-z^2), {{{0,0},{0,1}}, {{0,0},{1,0}}, {{2,2},{1,1}}}, Strategy => "Iterated")',
@@ -53,6 +55,7 @@ RM_BAD_INPUT = [
     ("rigidMultiviewIdeal(A, Constraint => a_0 + a_1)", "both X and Y"),
     ("sixteenOctics A", "needs n >= 3"),
     ("epipole(A, 1, 1)", "two distinct camera indices"),
+    ("multiviewSquare {A#0, A#0}", "multiviewSquare: the cameras are not in general position"),
     # each of these crashed M2, failed deep inside or named the wrong thing before (issue 21)
     ("randomCameras(3, Height => 0)", "expected Height a positive integer"),
     ("randomCameras(3, MaxAttempts => -5)", "expected MaxAttempts a positive integer"),
