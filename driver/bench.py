@@ -182,7 +182,8 @@ def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int 
     import numpy as np
 
     from .executors import make_executor
-    from .minimal import CHUNK, _kernel, _solve_some, solve_batch
+    from .felnumpy import CHUNK
+    from .minimal import _kernel, solve_batch, solve_chart
     from .scenes import paper_scenes
     from .store import Store
     from .sweep import run_sweep
@@ -200,7 +201,7 @@ def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int 
         log("[solver] the C kernel cannot be built here (no C compiler or numpy's LAPACK not found): numpy only")
     runs = {"baseline": baseline}
     for b in backends:
-        runs[b] = lambda sl, b=b: _solve_some(xf[sl], xd[sl], None, None, backend=b)
+        runs[b] = lambda sl, b=b: solve_chart(xf[sl], xd[sl], None, None, backend=b)
     for f in runs.values():
         f(slice(0, 8))
     total = dict.fromkeys(runs, 0.0)

@@ -2,7 +2,9 @@
 first use (cached by the source's hash) and calls it through ctypes.
 
 ``load()`` returns a :class:`Kernel`, or None where no C compiler is found or the build fails
-(the solver then runs its numpy code, see ``driver.minimal``'s ``backend``).  The build goes to
+(the solver then runs its numpy code, see ``driver.minimal``'s ``backend``); :func:`tables` lays a
+template out for it (the generators' terms grouped for expansion, the template's square block in
+block triangular order).  The build goes to
 ``$ALGVISION_CACHE`` (default ``$XDG_CACHE_HOME/algvision-driver``, else ``~/.cache/algvision-driver``)
 under a name with the source's hash, written to a temporary file and renamed, so that parallel
 workers never load a half-written library.  Compiled with ``-O3 -ffp-contract=off`` and without
@@ -15,6 +17,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import itertools
 import os
 import shutil
 import subprocess
@@ -24,6 +27,8 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+
+from .feltemplate import Template, monomials
 
 SOURCE = Path(__file__).resolve().parent / "fel_kernel.c"
 FLAGS = ["-O3", "-ffp-contract=off", "-fcx-limited-range", "-fPIC", "-shared", "-std=gnu11"]
@@ -219,6 +224,115 @@ class Kernel:
         if np.any(status == 3):
             raise MemoryError(f"fel_solve: out of memory for a chunk of {k} instances")
         return {"gamma": gamma, "m": m, "residual": res, "refined": refined.astype(bool), "status": status}
+
+
+def block_triangular(pattern: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For the nonzero pattern (n x n, bool) of a structurally nonsingular matrix: positions of the
+    rows and of the columns, and block offsets, that make it block upper triangular with
+    irreducible diagonal blocks (Dulmage-Mendelsohn): a perfect matching puts a nonzero on the
+    diagonal, the strong components of the column graph (c -> c' when the row matched to c has
+    an entry in column c') are the blocks, in a topological order of their condensation."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
+    n = pattern.shape[0]
+    col_of_row = maximum_bipartite_matching(csr_matrix(pattern), perm_type="column")
+    if np.any(col_of_row < 0):
+        raise ValueError("the template's square block is structurally singular")
+    row_of = np.argsort(col_of_row)                      # the row matched to each column
+    graph = csr_matrix(pattern[row_of])                  # row c: the columns c points to
+    ncomp, label = connected_components(graph, directed=True, connection="strong")
+    # the condensation's edges, then Kahn's order (a block before every block it points to)
+    src, dst = np.nonzero(pattern[row_of])
+    edges = {(a, b) for a, b in zip(label[src].tolist(), label[dst].tolist()) if a != b}
+    indegree = np.bincount([b for _, b in edges], minlength=ncomp)
+    out: list[list[int]] = [[] for _ in range(ncomp)]
+    for a, b in edges:
+        out[a].append(b)
+    ready, order = [q for q in range(ncomp) if indegree[q] == 0], []
+    while ready:
+        q = ready.pop()
+        order.append(q)
+        for b in out[q]:
+            indegree[b] -= 1
+            if indegree[b] == 0:
+                ready.append(b)
+    col_pos, row_pos, offsets = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), [0]
+    for q in order:
+        comp = np.flatnonzero(label == q)
+        col_pos[comp] = row_pos[row_of[comp]] = offsets[-1] + np.arange(len(comp))
+        offsets.append(offsets[-1] + len(comp))
+    return row_pos, col_pos, np.array(offsets, dtype=np.int64)
+
+
+def term_groups(tpl: Template) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The generators' terms grouped for the kernel's expansion into coefficients: a generator of
+    degree 2 is one group of products of two coordinates; one of degree 3 or 4 is a sum of
+    groups (outer factor) * (sum of coef * a product of two coordinates), the outer factor a
+    coordinate (degree 3) or a product of two (degree 4), chosen greedily to cover the most
+    terms.  (The degree-4 generators are sums of a few such products: 2.5 times fewer
+    multiplications than expanding term by term.)  Returns the distinct pairs (a, b), the groups
+    (generator, kind = degree - 2, outer, first inner term, count), and the inner terms'
+    coefficients and pairs."""
+    pairs: dict[tuple[int, int], int] = {}
+
+    def pair(a: int, b: int) -> int:
+        return pairs.setdefault((min(a, b), max(a, b)), len(pairs))
+    groups, inner_coef, inner_pair = [], [], []
+    for g, (terms, d) in enumerate(zip(tpl.generators, tpl.degrees)):
+        if d not in (2, 3, 4):
+            raise ValueError(f"the kernel expands generators of degree 2, 3 or 4, not {d}")
+        left = [(c, [j for j, k in enumerate(e) for _ in range(k)]) for c, e in terms]
+        while left:
+            if d == 2:
+                outer, chosen = None, left
+            else:   # the outer factor (a coordinate, or a sorted pair) shared by the most terms
+                def outers(f: list[int]) -> set[tuple[int, ...]]:
+                    return set(itertools.combinations(sorted(f), d - 2))
+                count: dict[tuple[int, ...], int] = {}
+                for _, f in left:
+                    for o in outers(f):
+                        count[o] = count.get(o, 0) + 1
+                outer = max(sorted(count), key=lambda o: count[o])
+                chosen = [t for t in left if outer in outers(t[1])]
+            groups.append((g, d - 2, -1 if outer is None else outer[0] if d == 3 else pair(*outer),
+                           len(inner_coef), len(chosen)))
+            for c, f in chosen:
+                rest = list(f)
+                for o in outer or ():
+                    rest.remove(o)
+                inner_coef.append(c)
+                inner_pair.append(pair(*rest))
+            left = [t for t in left if not any(t is u for u in chosen)]
+    return (np.array(sorted(pairs, key=pairs.get), dtype=np.int64), np.array(groups, dtype=np.int64),
+            np.array(inner_coef), np.array(inner_pair, dtype=np.int64))
+
+
+@lru_cache(maxsize=4)
+def tables(tpl: Template) -> Tables:
+    """The template's tables in the layout of fel_kernel.c (see its header)."""
+    gen_of_term = np.repeat(np.arange(len(tpl.term_start)), np.diff(np.append(tpl.term_start, len(tpl.term_coef))))
+    sizes = [len(m) for m in tpl.gen_monomials]
+    pairs, groups, inner_coef, inner_pair = term_groups(tpl)
+
+    def mul(d1: int, d2: int) -> np.ndarray:   # index of (monomial i of degree d1) * (monomial j of d2)
+        def basis(d: int) -> list[tuple[int, ...]]:   # degree 1: the variables g1..g5 in their order
+            return [tuple(int(q == v) for q in range(5)) for v in range(5)] if d == 1 else monomials(5, d)
+        hi = {m: t for t, m in enumerate(monomials(5, d1 + d2))}
+        return np.array([[hi[tuple(x + y for x, y in zip(a, b))] for b in basis(d2)] for a in basis(d1)])
+    nsq = tpl.n_e + tpl.n_r
+    if len(tpl.rows) != nsq:
+        raise ValueError(f"the template's block over E | R must be square, got {len(tpl.rows)} x {nsq}")
+    pattern = np.zeros((nsq, nsq), dtype=bool)
+    inside = tpl.fill_index[:, 1] < nsq
+    pattern[tpl.fill_index[inside, 0], tpl.fill_index[inside, 1]] = True
+    row_pos, col_pos, blk_off = block_triangular(pattern)
+    i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+    return Tables(i64(tpl.term_factors), np.ascontiguousarray(tpl.term_coef, dtype=float), i64(gen_of_term),
+                  i64(np.cumsum([0] + sizes[:-1])), int(sum(sizes)), i64(pairs), i64(groups),
+                  np.ascontiguousarray(inner_coef, dtype=float), i64(inner_pair), i64(mul(1, 1)), i64(mul(2, 1)),
+                  i64(mul(2, 2)),
+                  i64(tpl.fill_index), len(tpl.rows), tpl.n_e + tpl.n_r, len(tpl.basis), tpl.n_e,
+                  i64(tpl.action_rows), i64(tpl.gamma_index), i64(row_pos), i64(col_pos), i64(blk_off))
 
 
 @lru_cache(maxsize=1)

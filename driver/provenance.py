@@ -30,7 +30,8 @@ def git_commit() -> str:
 CODE_FILES = ["AlgebraicVision.m2", "DistortionVarieties.m2", "DistortionVarieties/*.m2", "RigidMultiview.m2",
               "RigidMultiview/*.m2", "driver/m2/*.m2",
               # the numpy jobs: solver, its template, scenes
-              "driver/minimal.py", "driver/felkernel.py", "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
+              "driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
+              "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
               "driver/interp.py", "driver/rigidsamples.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json"]
 
 #: the files a job's result depends on, by its kind's group (the kind's name up to the first "_":
@@ -44,8 +45,8 @@ CODE_GROUPS: dict[str, list[str]] = {
     "rm": ["AlgebraicVision.m2", "RigidMultiview.m2", "RigidMultiview/*.m2", "driver/m2/jobs.m2",
            "driver/m2/rm_jobs.m2", "driver/m2/cameras.m2", "driver/interp.py", "driver/rigidsamples.py",
            "driver/modp.py", "driver/interpjobs.py"],
-    "fel": ["driver/minimal.py", "driver/felkernel.py", "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
-            "driver/data/*.json"],
+    "fel": ["driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
+            "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py", "driver/data/*.json"],
     "probe": ["driver/m2/probe.m2"],
 }
 

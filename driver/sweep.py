@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .jobs import make_batches, outcome, run_batch, validate
-from .provenance import CODE_GROUPS, code_group, code_version, current_codes
+from .provenance import code_group, code_version, current_codes
 from .store import Store, spec_hash
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from driver import felkernel
+from driver import felkernel, felnumpy
 from driver import minimal as mm
 from driver.minimal import SolverInputError, load_template, solve_batch
 from driver.scenes import paper_scenes
@@ -31,13 +31,13 @@ def test_null_space_coefficients_and_template_fill(kernel):
     the exact expansion of the generators at m = N g~ (to rounding), and the two blocks are the
     template filled from them, as the numpy code fills it."""
     tpl = load_template()
-    tables = mm._kernel_tables(tpl)
+    tables = felkernel.tables(tpl)
     xf, xd, _ = paper_scenes(5, 2)
     N, coef, AT, AB = kernel.fill(tables, xf, xd, None)
     C = mm.data_matrix(xf, xd)
     assert np.abs(C @ N).max() <= 1e-12 * np.abs(C).max()
     assert np.allclose(np.swapaxes(N, 1, 2) @ N, np.eye(5), atol=1e-14)
-    exact = mm._generator_coefficients_exact(tpl, N)
+    exact = felnumpy.generator_coefficients_exact(tpl, N)
     assert np.abs(coef - exact).max() <= 1e-14 * np.abs(exact).max()
     A = np.zeros((5, len(tpl.rows) * len(tpl.columns)))
     A[:, tpl.flat_fill] = coef[:, tpl.fill_index[:, 2]]
@@ -54,7 +54,7 @@ def test_block_triangular_form_of_the_template():
     permutations, with a nonzero diagonal; its blocks have 88, 12 and 3 columns, and the 8
     columns R all lie in the first one."""
     tpl = load_template()
-    t = mm._kernel_tables(tpl)
+    t = felkernel.tables(tpl)
     nsq = tpl.n_e + tpl.n_r
     pat = np.zeros((nsq, nsq), dtype=bool)
     inside = tpl.fill_index[:, 1] < nsq
@@ -75,14 +75,14 @@ def test_block_triangular_on_small_patterns():
     rng = np.random.default_rng(3)
     rp, cp = rng.permutation(4), rng.permutation(4)
     shuffled = pat[np.ix_(rp, cp)]
-    row_pos, col_pos, off = mm._block_triangular(shuffled)
+    row_pos, col_pos, off = felkernel.block_triangular(shuffled)
     P = np.zeros_like(shuffled)
     P[np.ix_(row_pos, col_pos)] = shuffled
     assert off.tolist() == [0, 2, 4] and np.all(P[2:, :2] == 0) and P.diagonal().all()
     # a full pattern is one block; a structurally singular one is refused
-    assert mm._block_triangular(np.ones((3, 3), dtype=bool))[2].tolist() == [0, 3]
+    assert felkernel.block_triangular(np.ones((3, 3), dtype=bool))[2].tolist() == [0, 3]
     with pytest.raises(ValueError, match="structurally singular"):
-        mm._block_triangular(np.array([[1, 1], [0, 0]], dtype=bool))
+        felkernel.block_triangular(np.array([[1, 1], [0, 0]], dtype=bool))
 
 
 def test_backends_agree_on_the_real_solutions():
@@ -105,7 +105,7 @@ def test_backends_agree_on_the_real_solutions():
 
 def test_kernel_is_reproducible(kernel):
     xf, xd, _ = paper_scenes(40, 9)
-    tables = mm._kernel_tables(load_template())
+    tables = felkernel.tables(load_template())
     a, b = kernel.solve(tables, xf, xd, None, mm.NEAR_REAL), kernel.solve(tables, xf, xd, None, mm.NEAR_REAL)
     assert all(np.array_equal(a[k], b[k], equal_nan=True) for k in a)
     assert np.all(a["status"] == 0)
@@ -120,7 +120,7 @@ def test_kernel_flags_a_singular_template(kernel):
     other instances of the batch are solved."""
     xf, xd, _ = paper_scenes(3, 4)
     xf[1] = 0.0
-    out = kernel.solve(mm._kernel_tables(load_template()), xf, xd, None, mm.NEAR_REAL)
+    out = kernel.solve(felkernel.tables(load_template()), xf, xd, None, mm.NEAR_REAL)
     assert out["status"].tolist() == [0, 1, 0]
     assert np.all(np.isnan(out["m"][1])) and np.all(np.isinf(out["residual"][1]))
     assert np.all(np.isfinite(out["residual"][[0, 2]]).any(axis=1))
@@ -168,7 +168,7 @@ def test_term_groups_rebuild_every_generator():
     term-by-term expansion."""
     from collections import Counter
     tpl = load_template()
-    pairs, groups, inner_coef, inner_pair = mm._term_groups(tpl)
+    pairs, groups, inner_coef, inner_pair = felkernel.term_groups(tpl)
     rebuilt = [Counter() for _ in tpl.generators]
     for g, kind, outer, first, count in groups.tolist():
         out = [] if kind == 0 else [outer] if kind == 1 else list(pairs[outer])
@@ -189,7 +189,7 @@ def test_kernel_built_but_not_loadable_and_unsupported_templates(monkeypatch):
         solve_batch(xf, xd, backend="c")
     tpl = load_template()
     with pytest.raises(ValueError, match="must be square, got 102 x 103"):
-        mm._kernel_tables(dataclasses.replace(tpl, rows=tpl.rows[:-1]))
+        felkernel.tables(dataclasses.replace(tpl, rows=tpl.rows[:-1]))
     quintic = SimpleNamespace(generators=[[(1.0, (5,) + (0,) * 11)]], degrees=[5])
     with pytest.raises(ValueError, match="degree 2, 3 or 4, not 5"):
-        mm._term_groups(quintic)
+        felkernel.term_groups(quintic)

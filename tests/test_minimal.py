@@ -90,26 +90,26 @@ def test_contract_import():
 
 
 def test_interpolated_coefficients_match_the_exact_expansion():
-    from driver.minimal import _generator_coefficients, _generator_coefficients_exact
+    from driver.felnumpy import generator_coefficients, generator_coefficients_exact
     N = np.random.default_rng(5).normal(size=(3, 12, 5))
     tpl = load_template()
-    a, b = _generator_coefficients(tpl, N), _generator_coefficients_exact(tpl, N)
+    a, b = generator_coefficients(tpl, N), generator_coefficients_exact(tpl, N)
     assert np.allclose(a, b, rtol=1e-8, atol=1e-8 * np.abs(b).max())
 
 
 def test_vectorized_generator_values_and_jacobian():
     """The gathered evaluation of the ten generators against the term-by-term one, and the
     Newton step's Jacobian (from the interpolated coefficients) against finite differences."""
-    from driver.minimal import _generator_coefficients, _generator_values, _jacobian_map, _values
+    from driver.felnumpy import generator_coefficients, generator_values, jacobian_map, values
     tpl = load_template()
     rng = np.random.default_rng(2)
     m = rng.normal(size=(3, 5, 12)) + 1j * rng.normal(size=(3, 5, 12))
-    want = np.stack([_values(g, m) for g in tpl.generators], axis=-1)
-    assert np.allclose(_generator_values(tpl, m), want, rtol=1e-13, atol=1e-13)
-    assert np.allclose(_generator_values(tpl, m, 4), want[..., 5:], rtol=1e-13, atol=1e-13)
+    want = np.stack([values(g, m) for g in tpl.generators], axis=-1)
+    assert np.allclose(generator_values(tpl, m), want, rtol=1e-13, atol=1e-13)
+    assert np.allclose(generator_values(tpl, m, 4), want[..., 5:], rtol=1e-13, atol=1e-13)
     N = rng.normal(size=(1, 12, 5))
-    coef = _generator_coefficients(tpl, N)
-    target, index, factor, build = _jacobian_map(tuple(tpl.degrees))
+    coef = generator_coefficients(tpl, N)
+    target, index, factor, build = jacobian_map(tuple(tpl.degrees))
     D = np.zeros((1, 40 * (len(build) + 1)))
     D[:, target] = coef[:, index] * factor
     g = rng.normal(size=4)
@@ -117,7 +117,7 @@ def test_vectorized_generator_values_and_jacobian():
     for a, q in build:
         mons.append(mons[a] * np.append(g, 1.0)[q])
     J = (D.reshape(40, -1) @ np.array(mons)).reshape(10, 4)
-    f = lambda x: _generator_values(tpl, (N[0] @ np.append(x, 1.0))[None])[0]  # noqa: E731
+    f = lambda x: generator_values(tpl, (N[0] @ np.append(x, 1.0))[None])[0]  # noqa: E731
     fd = np.stack([(f(g + 1e-6 * e) - f(g - 1e-6 * e)) / 2e-6 for e in np.eye(4)], axis=-1)
     assert np.allclose(J, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
 
@@ -167,15 +167,15 @@ def test_refining_only_the_near_real_roots_keeps_every_real_solution(backend):
 
 
 def test_real_arithmetic_refinement_matches_the_complex_one():
-    from driver.minimal import _eigen_stage, _refine
+    from driver.felnumpy import eigen_stage, refine
     tpl = load_template()
     xf, xd, _ = paper_scenes(8, 4)
-    N, coef, gamma = _eigen_stage(tpl, xf, xd, None)
+    N, coef, gamma = eigen_stage(tpl, xf, xd, None)
     real = np.all(gamma.imag == 0, axis=-1)
     b, s = np.nonzero(real)
     g = gamma[b, s][:, None, :]
-    as_real = _refine(tpl, N[b], coef[b], g.real.astype(complex))          # all real: float path
-    as_complex = _refine(tpl, N[b], coef[b], g + 1e-300j)                 # forced complex path
+    as_real = refine(tpl, N[b], coef[b], g.real.astype(complex))          # all real: float path
+    as_complex = refine(tpl, N[b], coef[b], g + 1e-300j)                 # forced complex path
     assert as_real.dtype == float and as_complex.dtype == complex
     d = np.abs(as_real - as_complex.real).max(axis=-1)[:, 0] / (1 + np.abs(as_real).max(axis=-1)[:, 0])
     assert np.median(d) <= 1e-13 and np.abs(as_complex.imag).max() <= 1e-12
