@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import signal
 import sys
 from pathlib import Path
 
@@ -18,6 +20,28 @@ from .errors import DriverError
 from .papers import PAPER_NAMES, SWEEP_PARTS
 from .profiles import PROFILES
 from .reproduce import DEFAULT_STORE
+
+
+def seconds(text: str) -> float:
+    """argparse type: a positive, finite number of seconds."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of seconds: {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive, finite number of seconds, got {text!r}")
+    return value
+
+
+def positive(text: str) -> int:
+    """argparse type: a positive integer."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {text!r}")
+    return value
 
 
 def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
@@ -35,10 +59,11 @@ def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
     if with_exec:
         p.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="Dask scheduler address (tcp://host:port); default: a local process pool")
-        p.add_argument("--workers", type=int, default=None, help="local pool size (default: the cores)")
-        p.add_argument("--batch-size", type=int, default=10, help="jobs sharing one M2 process (default 10)")
-        p.add_argument("--timeout", type=float, default=3600.0, help="wall-clock limit per job, seconds")
-        p.add_argument("--memory-mb", type=int, default=None, help="address-space limit per M2 process, MB")
+        p.add_argument("--workers", type=positive, default=None, help="local pool size (default: the cores)")
+        p.add_argument("--batch-size", type=positive, default=10, help="jobs sharing one M2 process (default 10)")
+        p.add_argument("--timeout", type=seconds, default=3600.0, help="wall-clock limit per job, seconds")
+        p.add_argument("--memory-mb", type=positive, default=None,
+                       help="address-space limit per job process (and its M2), MB")
         p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -93,7 +118,7 @@ def _status(args: argparse.Namespace) -> int:
     from .store import Store, canonical
     if not Path(args.store).exists():
         raise DriverError(f"no results store at {args.store}")
-    with Store(args.store) as store:
+    with Store(args.store, readonly=True) as store:
         summary = store.summary()
         if not summary:
             print(f"{args.store}: empty")
@@ -195,8 +220,8 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Recompute a single job, e.g. "
                                    "python3 -m driver job '{\"kind\":\"rm\",\"n\":2,\"seed\":7,\"field\":32003}'")
     j.add_argument("spec", help="the job spec, JSON")
-    j.add_argument("--timeout", type=float, default=3600.0)
-    j.add_argument("--memory-mb", type=int, default=None)
+    j.add_argument("--timeout", type=seconds, default=3600.0)
+    j.add_argument("--memory-mb", type=positive, default=None)
     j.set_defaults(func=_job)
 
     t = sub.add_parser("template", help="regenerate the f+E+λ elimination template (M2, off-line)",
@@ -206,7 +231,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--prime", type=int, default=30011, help="the prime p of ZZ/p (default 30011)")
     t.add_argument("--action", type=int, default=4, help="action variable g1..g4 (default 4)")
     t.add_argument("--out", default=None, help="output file (default: driver/data/f_e_lambda_template.json)")
-    t.add_argument("--timeout", type=float, default=600.0)
+    t.add_argument("--timeout", type=seconds, default=600.0)
     t.set_defaults(func=_template)
 
     b = sub.add_parser("bench", help="time the packages' strategies against plain elimination",
@@ -217,21 +242,32 @@ def build_parser() -> argparse.ArgumentParser:
                         "interp (interpolation vs elimination, 1 vs 2 workers) or tropical (Table 4 with "
                         "and without symmetry)")
     b.add_argument("--repeats", type=int, default=3, help="repetitions per timing; the minimum is reported")
-    b.add_argument("--timeout", type=float, default=3600.0)
+    b.add_argument("--timeout", type=seconds, default=3600.0)
     b.set_defaults(func=_bench)
     return p
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt   # SIGTERM stops a sweep as Ctrl-C does
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    from .sweep import SweepInterrupted
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return args.func(args)
+    except SweepInterrupted as exc:
+        print(f"avdriver: {exc}", file=sys.stderr)
+        return 130
     except DriverError as exc:
         print(f"avdriver: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("avdriver: interrupted", file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

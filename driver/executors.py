@@ -1,18 +1,19 @@
 """Executors behind one ``concurrent.futures`` interface.
 
-* local: a process pool sized to the cores (the default);
+* local: one job process per core (:class:`driver.runners.LocalExecutor`, the default);
 * Dask distributed: ``--scheduler ADDRESS`` (e.g. ``tcp://host:8786``); jobs are
   submitted through ``Client.get_executor``, which is a ``concurrent.futures.Executor``.
 
-A job whose worker dies is retried by Dask on another worker (``allowed_failures``);
-if it keeps killing workers, its future raises and the sweep records it as failed.
+Either way the jobs run in job processes (driver/runner.py) that die with their parent.  A batch
+whose Dask worker dies is retried by Dask on another worker (``allowed_failures``); if it keeps
+killing workers, its future raises and the sweep records it as failed.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
 from typing import Iterator
 
 from .errors import DriverError
@@ -27,8 +28,12 @@ def make_executor(scheduler: str | None = None, workers: int | None = None,
                   connect_timeout: float = 10.0) -> Iterator[Executor]:
     """A context manager yielding an executor: local process pool or a Dask cluster."""
     if scheduler is None:
-        with ProcessPoolExecutor(max_workers=workers or default_workers()) as pool:
+        from .runners import LocalExecutor
+        pool = LocalExecutor(workers or default_workers())
+        try:
             yield pool
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
         return
     try:
         from distributed import Client

@@ -7,6 +7,7 @@ package; no field of it is ever pasted into M2 source text.
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -16,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import DriverError, M2Failure, ToolMissing
+from .procs import exit_text, kill_group, looks_like_memory, set_parent_death_signal
 
 M2_SCRIPTS = Path(__file__).resolve().parent / "m2"
 
@@ -51,10 +53,16 @@ def gfan_version() -> str:
     return version or (lines[0] if lines else "unknown")
 
 
+#: the longest string a spec may hold: M2's JSON parser takes time quadratic in a string's length
+#: (30 000 characters: 92 s), and a spec's strings are names, descriptors and paths
+MAX_STRING = 1000
+
+
 def check_spec(spec: Any, where: str = "spec") -> None:
-    """Specs are plain JSON data.  Strings may not contain quotes or backslashes:
-    M2 1.21's ``fromJSON`` keeps escape sequences verbatim, so such a string would
-    not reach M2 as written (it would still only be data, never code)."""
+    """Specs are plain JSON data.  Strings may hold any printable character (UTF-8 reaches M2 and
+    comes back unchanged), but no quotes, backslashes or control characters: M2 1.21's
+    ``fromJSON`` keeps escape sequences verbatim, so such a string would not reach M2 as written
+    (it would still only be data, never code); and none longer than MAX_STRING."""
     if isinstance(spec, dict):
         for k, v in spec.items():
             if not isinstance(k, str):
@@ -67,6 +75,13 @@ def check_spec(spec: Any, where: str = "spec") -> None:
     elif isinstance(spec, str):
         if '"' in spec or "\\" in spec:
             raise DriverError(f"{where}: string {spec!r} contains a quote or backslash; spec strings must be plain")
+        if any(ord(c) < 32 or 127 <= ord(c) < 160 for c in spec):
+            raise DriverError(f"{where}: string {spec!r} contains a control character; spec strings must be "
+                              f"printable")
+        if len(spec) > MAX_STRING:
+            raise DriverError(f"{where}: a string of {len(spec)} characters; spec strings hold at most {MAX_STRING}")
+    elif isinstance(spec, float) and not math.isfinite(spec):
+        raise DriverError(f"{where}: {spec!r} is not a finite number (JSON has no NaN or Infinity)")
     elif not (spec is None or isinstance(spec, (bool, int, float))):
         raise DriverError(f"{where}: {spec!r} is not JSON data")
 
@@ -75,24 +90,27 @@ def _tail(text: str, lines: int = 30) -> str:
     return "\n".join(text.strip().splitlines()[-lines:])
 
 
-def _limit_memory(memory_mb: int | None):
-    """preexec_fn for the M2 process: cap its address space (RLIMIT_AS)."""
-    if memory_mb is None:
-        return None
-
+def _preexec(memory_mb: int | None):
+    """preexec_fn for the M2 process: it dies with its parent; its address space is capped."""
     def apply() -> None:
-        import resource
-        limit = int(memory_mb) * 1024 * 1024
-        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+        set_parent_death_signal(signal.SIGKILL)
+        if memory_mb is not None:
+            import resource
+            limit = int(memory_mb) * 1024 * 1024
+            resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     return apply
 
 
-def run_script(script: str | Path, spec: dict[str, Any], timeout: float = 3600.0,
+def run_script(script: str | Path, spec: dict[str, Any], timeout: float | None = 3600.0,
                memory_mb: int | None = None) -> dict[str, Any]:
     """Run ``M2 --script SCRIPT SPEC.json OUT.json`` and return the parsed OUT.json.
 
-    ``memory_mb`` caps the M2 process's address space.  Raises :class:`M2Failure`
-    (with ``reason`` one of ``timeout``, ``memory``, ``error``, ``no-json``,
+    ``memory_mb`` caps the M2 process's address space, ``timeout`` (None: none) its wall time.
+    The driver waits for M2 itself to end (its output goes to files, so a child that keeps them
+    open, such as a gfan started by M2, does not hold it), then kills whatever M2 left running.
+    In a job process (driver/runner.py) M2 joins the job's process group, whose limits and
+    cleanup are the job process's; called directly it leads a group of its own.  Raises
+    :class:`M2Failure` (with ``reason`` one of ``timeout``, ``memory``, ``error``, ``no-json``,
     ``invalid-json``) when the job does not produce a result.
     """
     check_spec(spec)
@@ -102,31 +120,35 @@ def run_script(script: str | Path, spec: dict[str, Any], timeout: float = 3600.0
     if not script.exists():
         raise M2Failure(f"no such M2 script: {script}", "error")
     exe = m2_executable()
-    env = dict(os.environ)
-    with tempfile.TemporaryDirectory(prefix="avdriver-") as tmp:
-        spec_path = Path(tmp) / "spec.json"
-        out_path = Path(tmp) / "out.json"
-        spec_path.write_text(json.dumps(spec))
-        proc = subprocess.Popen([exe, "--script", str(script), str(spec_path), str(out_path)],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                env=env, cwd=tmp, start_new_session=True,
-                                preexec_fn=_limit_memory(memory_mb))
+    in_job = "AVDRIVER_RUNNER_TMP" in os.environ
+    with tempfile.TemporaryDirectory(prefix="avdriver-m2-") as tmp:
+        spec_path, out_path = Path(tmp) / "spec.json", Path(tmp) / "out.json"
+        spec_path.write_text(json.dumps(spec, ensure_ascii=False), encoding="utf-8")
+        with open(Path(tmp) / "stdout", "wb") as out, open(Path(tmp) / "stderr", "wb") as err:
+            proc = subprocess.Popen([exe, "--script", str(script), str(spec_path), str(out_path)],
+                                    stdin=subprocess.DEVNULL, stdout=out, stderr=err, cwd=tmp,
+                                    start_new_session=not in_job, preexec_fn=_preexec(memory_mb))
+        group = os.getpgrp() if in_job else proc.pid
         try:
-            stdout, stderr = proc.communicate(timeout=timeout)
+            proc.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            stdout, stderr = proc.communicate()
-            raise M2Failure(f"{script.name} timed out after {timeout:g} s", "timeout", _tail(stderr))
-        if proc.returncode != 0 and ("out of memory" in stderr or "GC Warning: Out of Memory" in stderr
-                                     or "std::bad_alloc" in stderr):
-            raise M2Failure(f"{script.name} ran out of memory (limit {memory_mb} MB):\n{_tail(stderr)}",
+            kill_group(group, keep=os.getpid())
+            proc.wait()
+            raise M2Failure(f"{script.name} timed out after {timeout:g} s", "timeout",
+                            _tail((Path(tmp) / "stderr").read_text(errors="replace")))
+        finally:
+            kill_group(group, keep=os.getpid())    # what M2 left running (gfan), or all of it
+        stderr = (Path(tmp) / "stderr").read_text(errors="replace")
+        if proc.returncode != 0 and looks_like_memory(stderr):
+            limit = memory_mb or os.environ.get("AVDRIVER_MEMORY_MB")
+            raise M2Failure(f"{script.name} ran out of memory (limit {limit} MB), {exit_text(proc.returncode)}:"
+                            f"\n{_tail(stderr)}",
                             "memory", _tail(stderr))
         if proc.returncode != 0:
-            raise M2Failure(f"{script.name} exited with status {proc.returncode}:\n{_tail(stderr)}",
-                            "error", _tail(stderr))
+            raise M2Failure(f"{script.name} {exit_text(proc.returncode)}:\n{_tail(stderr)}", "error", _tail(stderr))
         if not out_path.exists() or out_path.stat().st_size == 0:
             raise M2Failure(f"{script.name} wrote no JSON result", "no-json", _tail(stderr))
         try:
-            return json.loads(out_path.read_text())
-        except json.JSONDecodeError as exc:
+            return json.loads(out_path.read_text(encoding="utf-8"))
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise M2Failure(f"{script.name} wrote invalid JSON: {exc}", "invalid-json", _tail(stderr))

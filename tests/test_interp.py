@@ -193,7 +193,16 @@ def test_points_are_adaptive_and_kernels_forgotten(n2):
     assert fresh.generators(d) == before == 9
 
 
-def test_class_jobs_sum_to_table2_rows():
+@pytest.fixture(scope="module")
+def slot():
+    """One job process for the module's jobs (as a local pool's slot keeps one across batches)."""
+    from driver.runners import Slot
+    s = Slot()
+    yield s
+    s.close()
+
+
+def test_class_jobs_sum_to_table2_rows(slot):
     """The class jobs (kind rm_class, through run_batch as the executors run them) give Table 2's
     row n = 2 (11) in total degree <= 8 and the row n = 3 up to total degree 7 (6, 2, 1, 24; the
     reproduction does degree 8), the one-process job (model table2) gives the same n = 2 row, and
@@ -201,7 +210,7 @@ def test_class_jobs_sum_to_table2_rows():
     from driver.interpjobs import class_specs, table2_row
     from driver.jobs import run_batch
     specs = class_specs(2, 1, P, range(2, 9)) + [s for s in class_specs(3, 1, P, range(2, 8)) if s["n"] == 3]
-    outs = [o for s in specs for o in run_batch([s])]
+    outs = [o for s in specs for o in run_batch([s], runner=slot)]
     assert all(o["status"] == "done" for o in outs)
     res = [o["result"] for o in outs]
     for r in res:
@@ -211,18 +220,18 @@ def test_class_jobs_sum_to_table2_rows():
     assert three["by_total_degree"] == {"2": 6, "3": 2, "6": 1, "7": 24} and three["num_gens"] == 33
     assert three["max_cameras_involved"] == 3 and three["involving_all"] == 2 + 1 + 24
     assert run_interp_job({"model": "table2", "n": 2, "seed": 1, "field": P, "max_total": 8})["num_gens"] == 11
-    again = run_batch([specs[-1]])[0]["result"]
+    again = run_batch([specs[-1]], runner=slot)[0]["result"]
     assert {k: v for k, v in again.items() if k != "interp_seconds"} == \
         {k: v for k, v in res[-1].items() if k != "interp_seconds"}
 
 
-def test_class_job_bad_input():
+def test_class_job_bad_input(slot):
     from driver.jobs import run_batch
-    bad = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": P, "degree": [1, 1, 0]}])[0]
+    bad = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": P, "degree": [1, 1, 0]}], runner=slot)[0]
     assert bad["status"] == "failed" and "multidegree of 4 nonnegative integers" in bad["error"]
-    neg = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": P, "degree": [1, -1, 0, 0]}])[0]
+    neg = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": P, "degree": [1, -1, 0, 0]}], runner=slot)[0]
     assert neg["status"] == "failed" and "nonnegative" in neg["error"]
-    small = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": 101, "degree": [1, 1, 0, 0]}])[0]
+    small = run_batch([{"kind": "rm_class", "n": 2, "seed": 1, "field": 101, "degree": [1, 1, 0, 0]}], runner=slot)[0]
     assert small["status"] == "failed" and "too small for the sampling" in small["error"]
 
 
@@ -275,7 +284,7 @@ def test_incremental_counts_equal_the_local_ones():
                 assert inc.generators(d, incremental=True) == loc.generators(d), (k, d)
 
 
-def test_classes_job_and_its_bad_input():
+def test_classes_job_and_its_bad_input(slot):
     """Kind rm_classes: every class of one total degree in one process, the same counts as the
     rm_class jobs, reproducible; the assembled degree-9-style row; clear errors."""
     from driver.interpjobs import class_specs, grouped_class_specs, table2_row
@@ -283,25 +292,25 @@ def test_classes_job_and_its_bad_input():
     from driver.papers.rm import assemble_classes
     spec = grouped_class_specs(3, 1, P, [6])[0]
     assert spec == {"kind": "rm_classes", "n": 3, "seed": 1, "field": P, "total": 6}
-    out = run_batch([spec])[0]
+    out = run_batch([spec], runner=slot)[0]
     assert out["status"] == "done", out
     res = out["result"]
     validate_result("rm_classes", res)
-    singles = [run_batch([s])[0]["result"] for s in class_specs(3, 1, P, [6]) if s["n"] == 3]
+    singles = [run_batch([s], runner=slot)[0]["result"] for s in class_specs(3, 1, P, [6]) if s["n"] == 3]
     assert [(r["degree"], r["count"]) for r in res["classes"]] == [(r["degree"], r["count"]) for r in singles]
     assert sum(r["count"] * r["orbit"] for r in res["classes"]) == 1     # Table 2, n = 3, degree 6
     assert res["certified"] == sum(1 for r in res["classes"] if r["certified"]) > 0
-    again = run_batch([spec])[0]["result"]
+    again = run_batch([spec], runner=slot)[0]["result"]
     assert again["classes"] == res["classes"]
-    two = [(s, run_batch([s])[0]["result"]) for s in grouped_class_specs(2, 1, P, [6])]
+    two = [(s, run_batch([s], runner=slot)[0]["result"]) for s in grouped_class_specs(2, 1, P, [6])]
     rows = assemble_classes({1: [(spec, res)] + two})
     jsonschema.validate(rows["n3"]["1"], TABLE2_ROW)
     assert rows["n3"]["1"]["by_total_degree"] == {"6": 1}
     assert rows["n3"]["1"]["certified"] == res["certified"] + sum(r["certified"] for _, r in two)
     assert table2_row(3, res["classes"], [6])["involving_all"] == 1
-    few = run_batch([{"kind": "rm_classes", "n": 3, "seed": 1, "field": P, "total": 2}])[0]
+    few = run_batch([{"kind": "rm_classes", "n": 3, "seed": 1, "field": P, "total": 2}], runner=slot)[0]
     assert few["status"] == "failed" and "total degree >= n" in few["error"]
-    small = run_batch([{"kind": "rm_classes", "n": 2, "seed": 1, "field": 101, "total": 4}])[0]
+    small = run_batch([{"kind": "rm_classes", "n": 2, "seed": 1, "field": 101, "total": 4}], runner=slot)[0]
     assert small["status"] == "failed" and "too small for the sampling" in small["error"]
 
 

@@ -10,7 +10,6 @@ import subprocess
 import sys
 import textwrap
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -133,7 +132,7 @@ def test_a_spec_timeout_raises_the_limit_for_its_job():
 
 @pytest.mark.parametrize("bad", [0, -5, "60", True, None])
 def test_a_bad_spec_timeout_is_refused(bad):
-    with pytest.raises(DriverError, match="field 'timeout' must be a positive number"):
+    with pytest.raises(DriverError, match="field 'timeout' must be a positive, finite number"):
         validate(probe("ok", timeout=bad))
 
 
@@ -147,7 +146,7 @@ def test_a_failing_job_does_not_sink_its_batch():
 
 def test_sweep_local_pool_records_everything_and_resumes(tmp_path):
     specs = [probe("ok", s, value=s) for s in range(6)] + [probe("error", 99), probe("no-json", 98)]
-    with Store(tmp_path / "s.sqlite") as st, ProcessPoolExecutor(2) as ex:
+    with Store(tmp_path / "s.sqlite") as st, make_executor(None, 2) as ex:
         stats = run_sweep(st, "t", specs, ex, batch_size=3, progress=False)
         assert (stats.done, stats.failed, stats.skipped) == (6, 2, 0)
         assert st.get(probe("ok", 4, value=4)).result["square"] == 16
@@ -168,12 +167,12 @@ def test_same_spec_and_seed_give_the_same_result(tmp_path):
 
 KILL_SCRIPT = textwrap.dedent("""
     import sys
-    from concurrent.futures import ProcessPoolExecutor
     sys.path.insert(0, {root!r})
+    from driver.executors import make_executor
     from driver.store import Store
     from driver.sweep import run_sweep
     specs = [{{"kind": "probe", "behaviour": "sleep", "value": 1, "seed": s}} for s in range({n})]
-    with Store({store!r}) as st, ProcessPoolExecutor(2) as ex:
+    with Store({store!r}) as st, make_executor(None, 2) as ex:
         run_sweep(st, "k", specs, ex, batch_size=1, progress=False)
 """)
 
@@ -231,15 +230,17 @@ def test_sweep_through_dask(tmp_path, dask_cluster):
 
 
 def test_dask_worker_death_is_retried_or_recorded(tmp_path, dask_cluster):
+    """A job that kills its Dask worker once is retried by Dask on another worker; one whose job
+    process dies every time is recorded as crashed; the others are done."""
     marker = tmp_path / "died-once"
-    once = probe("die", 1, marker=str(marker))
+    once = probe("kill-parent", 1, marker=str(marker))
     always = probe("die", 2)
     with Store(tmp_path / "w.sqlite") as st, make_executor(dask_cluster.scheduler_address) as ex:
         stats = run_sweep(st, "w", [once, always, probe("ok", 3, value=1)], ex, batch_size=1, progress=False)
         assert marker.exists()
         assert st.get(once).status == "done"          # retried on a fresh worker
         rec = st.get(always)
-        assert rec.status == "failed" and rec.reason == "worker"   # gave up, but recorded
+        assert rec.status == "failed" and rec.reason == "crashed" and "status 17" in rec.error
         assert st.get(probe("ok", 3, value=1)).status == "done"
         assert stats.done + stats.failed == 3
 

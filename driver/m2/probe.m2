@@ -7,8 +7,10 @@
 --   "crash" (exit 3 without output), "sleep" (sleep k seconds, then ok), "no-json" (exit 0
 --   without writing), "invalid-json" (write text that is not JSON), "memory" (allocate
 --   until the memory limit stops the process), "echo" (result: the string field "text",
---   which is data and never evaluated).  ("die" is handled on the Python side, in the
---   worker; if it reaches M2 it behaves as "ok".)
+--   which is data and never evaluated), "orphan" (start a background `sleep 600` that keeps
+--   M2's output open, then exit 3: a gfan left behind), "hang" (wait for a foreground
+--   `sleep 600`: M2 waiting for gfan).  ("die" and "kill-parent" are handled on the Python
+--   side, in the job process; if they reach M2 they behave as "ok".)
 needsPackage "JSON";
 spec = fromJSON get scriptCommandLine#1;
 outFile = scriptCommandLine#2;
@@ -17,6 +19,8 @@ results = apply(spec#"jobs", j -> (
     k := if j#?"value" then j#"value" else 0;
     if b == "error" then error("probe: failing on purpose (value " | toString k | ")");
     if b == "crash" then exit 3;
+    if b == "orphan" then (run "sleep 600 &"; exit 3);
+    if b == "hang" then run "sleep 600";
     if b == "no-json" then exit 0;
     if b == "invalid-json" then (outFile << "{not json" << close; exit 0);
     if b == "memory" then (L := {}; while true do L = append(L, toList(10^6 : k)));
