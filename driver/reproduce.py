@@ -97,7 +97,7 @@ def report_sweep(sw: Sweep, profile: str, out_dir: Path, command: str, *, store_
                  only: tuple[str, ...] = (), log=print) -> dict[str, dict[str, int]]:
     specs = sweep_jobs(sw, profile, only)
     selected = {canonical(s) for s in specs}
-    with Store(store_path) as store:
+    with Store(store_path, readonly=True) as store:
         computed, seeds = assemble(sw, specs, store)
         failed = [r for r in store.records(sweep_name(sw, profile))
                   if r.status != "done" and canonical(r.spec) in selected]
@@ -125,7 +125,7 @@ def report_sweep(sw: Sweep, profile: str, out_dir: Path, command: str, *, store_
         c = summary[stem]
         log(f"[{sw.paper}] {stem}: {c[OK]} {OK}  {c[BAD]} {BAD}  {c[MISSING]} not computed")
     if sw.sections is not None:
-        with Store(store_path) as store:
+        with Store(store_path, readonly=True) as store:
             sw.sections(out_dir, computed, prov, specs, result_reader(store))
     write_summary(out_dir, sw.name, summary, prov, failed)
     return summary
