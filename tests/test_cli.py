@@ -63,7 +63,7 @@ def test_malformed_job_specs(capsys):
     assert main(["job", '{"kind": "rm", "n": 3, "seed": 1, "field": 32003, "options": {"strategy": "Fast"}}']) == 1
     assert "unknown strategy 'Fast' for kind 'rm'" in capsys.readouterr().err
     assert main(["job", '{"kind": "probe", "behaviour": "ok", "seed": 1, "timeout": -1}']) == 1
-    assert "field 'timeout' must be a positive number" in capsys.readouterr().err
+    assert "field 'timeout' must be a positive, finite number" in capsys.readouterr().err
 
 
 def test_job_prints_the_outcome(capsys):

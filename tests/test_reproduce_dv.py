@@ -6,6 +6,9 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
+from driver.errors import DriverError
 from driver.jobs import run_batch
 from driver.paperdata import PAPER_DIR, load_notes, load_table
 from driver.provenance import code_version
@@ -31,8 +34,8 @@ def test_section_job_runs_and_rejects_bad_input():
     assert ok["status"] == "done" and ok["result"]["deg_Xu_section"] == 8, ok
     bad = run_batch([{"kind": "dv_section", "descriptor": "F+mu", "seed": 2, "field": 32003}])[0]
     assert bad["status"] == "failed" and "unknown descriptor F+mu" in bad["error"]
-    notprime = run_batch([{"kind": "dv_section", "descriptor": "F+lambda", "seed": 2, "field": 32004}])[0]
-    assert notprime["status"] == "failed" and "field must be a prime" in notprime["error"]
+    with pytest.raises(DriverError, match="must be a prime, got 32004"):   # refused before M2 starts
+        run_batch([{"kind": "dv_section", "descriptor": "F+lambda", "seed": 2, "field": 32004}])
 
 
 def test_sections_are_assembled_and_a_deviating_seed_is_listed(tmp_path):
