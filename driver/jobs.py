@@ -40,6 +40,8 @@ class Kind:
 #: rigidMultiviewIdeal's strategies, for an rm spec's options["strategy"] (checked here so that a typo fails
 #: before M2 starts; tests/test_reproduce_rm.py keeps it equal to rigidStrategies in RigidMultiview/rigid.m2)
 RM_STRATEGIES = ("TwoStage", "Triples", "Sparse", "Eliminate")
+#: the kinds whose "field" may be 0: over QQ (rm_jobs.m2's fieldOf)
+QQ_KINDS = ("rm", "rm_section4")
 #: the keys of an rm or rm_section4 spec's "options" (read by driver/m2/rm_jobs.m2) and their types
 RM_OPTIONS: dict[str, type] = {"strategy": str, "integer_cameras": bool, "remark5_ugb": bool, "theorem7": bool,
                                "corollary9": bool, "betti3": bool}
@@ -120,9 +122,9 @@ def validate(spec: Any) -> dict[str, Any]:
                               f"its fields are {', '.join(allowed)}")
     if "options" in spec and kind in ("rm", "rm_section4"):
         _check_rm_options(kind, spec["options"])
-    if "field" in spec and not _is_prime(spec["field"]):
+    if "field" in spec and not (_is_prime(spec["field"]) or kind in QQ_KINDS and spec["field"] == 0):
         raise DriverError(f"malformed spec: field 'field' of kind {kind!r} is the characteristic of ZZ/p and must "
-                          f"be a prime, got {spec['field']!r}")
+                          f"be a prime" + (" (or 0 for QQ)" if kind in QQ_KINDS else "") + f", got {spec['field']!r}")
     if "timeout" in spec and (isinstance(spec["timeout"], bool) or not isinstance(spec["timeout"], (int, float))
                               or not math.isfinite(spec["timeout"]) or not spec["timeout"] > 0):
         raise DriverError(f"malformed spec: field 'timeout' must be a positive, finite number of seconds, "

@@ -19,7 +19,9 @@ _PR_SET_PDEATHSIG = 1
 #: what a process's stderr says when it ran out of memory (Python, M2's allocator, C++, the C library)
 MEMORY_MARKERS = ("MemoryError", "out of memory", "Out of Memory", "std::bad_alloc", "Cannot allocate memory",
                   "cannot allocate memory", "mmap failed", "could not allocate",
-                  "failed to map segment")   # the dynamic loader, under a small address-space limit
+                  "failed to map segment",   # the dynamic loader, under a small address-space limit
+                  "Memory allocation still failed",   # OpenBLAS's buffers
+                  "can't start new thread")   # a thread's stack, under an address-space limit
 
 
 def looks_like_memory(text: str) -> bool:

@@ -119,19 +119,21 @@ class Runner:
             self.kill()
             stop = RunnerStopped("timeout", f"timed out after {timeout:g} s")
         except (BrokenPipeError, OSError, ValueError) as exc:   # died before reading, or a torn line
-            self.kill()
             stop = self._death(f"({type(exc).__name__}: {exc})")
         else:
-            self.kill()
             stop = self._death("")
         stop.messages = messages  # type: ignore[attr-defined]
         raise stop
 
     def _death(self, extra: str) -> RunnerStopped:
-        code = self.proc.returncode if self.proc.returncode is not None else self.proc.wait()
+        """Why the process ended (read before its folder goes), then kill what is left."""
+        kill_group(self.proc.pid)
+        code = self.proc.wait()
         tail = self.stderr_tail()
+        self.kill()
         limit = f" (limit {self.memory_mb} MB)" if self.memory_mb is not None else ""
-        if looks_like_memory(tail):
+        # under an address-space limit a failed exec or stack growth is a SIGKILL without a word
+        if looks_like_memory(tail) or (self.memory_mb is not None and code == -signal.SIGKILL):
             return RunnerStopped("memory", f"the job process ran out of memory{limit}, {exit_text(code)}:\n{tail}")
         hint = " (the system's out-of-memory killer, or a kill -9)" if code == -signal.SIGKILL else ""
         return RunnerStopped("crashed", f"the job process {exit_text(code)}{hint} {extra}".rstrip() + f":\n{tail}")

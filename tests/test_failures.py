@@ -93,7 +93,8 @@ def start_sweep(tmp_path, env, specs):
     store = tmp_path / "f.sqlite"
     script = tmp_path / "sweep.py"
     script.write_text(SWEEP.format(specs=specs, store=str(store)))
-    proc = subprocess.Popen([sys.executable, str(script)], env=env["env"], stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, str(script)], env=env["env"], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
     return proc, store, script
 
 
@@ -104,14 +105,19 @@ def done_count(store: Path) -> int:
         return st.summary().get("f", {}).get("done", 0)
 
 
-def test_kill_minus_nine_of_the_driver_leaves_no_process(tmp_path, env):
+@pytest.mark.parametrize("target", ["driver", "group"])
+def test_kill_minus_nine_of_the_driver_leaves_no_process(tmp_path, env, target):
     """M2 waiting for a child (as for gfan) and a Python job with a child of its own: kill -9 of
-    the driver alone, and within seconds no job process, M2 or child is left, nor a folder."""
+    the driver alone, or of its process group, and within seconds no job process, M2 or child
+    is left, nor a folder."""
     specs = [{"kind": "probe", "behaviour": "hang", "seed": 1},
              {"kind": "probe_py", "behaviour": "spawn", "value": 300, "seed": 2}]
     proc, _, _ = start_sweep(tmp_path, env, specs)
     assert wait_until(lambda: sum(c.strip() == "sleep 600" for _, c in tagged(env["tag"])) == 2, 60), tagged(env["tag"])
-    os.kill(proc.pid, signal.SIGKILL)
+    if target == "driver":
+        os.kill(proc.pid, signal.SIGKILL)
+    else:
+        os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     no_leftovers(env)
 
@@ -168,6 +174,15 @@ def test_python_jobs_have_time_and_memory_limits(env):
     assert (o["status"], o["reason"]) == ("timeout", "timeout") and time.monotonic() - t0 < 15
     [o] = run_batch([{"kind": "probe_py", "behaviour": "memory", "seed": 1}], memory_mb=300)
     assert (o["status"], o["reason"]) == ("failed", "memory")
+    no_leftovers(env)
+
+
+def test_a_fel_job_gets_the_limits_too(env):
+    t0 = time.monotonic()
+    [o] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 1, "count": 100000}], timeout=2)
+    assert (o["status"], o["reason"]) == ("timeout", "timeout") and time.monotonic() - t0 < 15
+    [o] = run_batch([{"kind": "fel", "scenario": "noise-free", "seed": 1, "count": 10}], memory_mb=20)
+    assert (o["status"], o["reason"]) == ("failed", "memory"), o
     no_leftovers(env)
 
 
