@@ -14,7 +14,7 @@ newPackage(
     DebuggingMode => false
     )
 
-export {"RandomSeed"}
+export {"RandomSeed", "MaxAttempts"}
 
 beginDocumentation()
 
@@ -32,6 +32,7 @@ doc ///
     Code
       UL {
           LI {TT "RandomSeed", ": the seed of every randomized function of both packages"},
+          LI {TT "MaxAttempts", ": how often a randomized function draws again before it gives up"},
           LI {TT "Symmetry", ": coordinate permutations fixing an ideal, the option name of ",
               TT "Tropical", " (this package exports ", TT "Tropical", ")"}
           }
@@ -42,6 +43,24 @@ doc ///
       package Symmetry
   Subnodes
     RandomSeed
+    MaxAttempts
+///
+
+doc ///
+  Key
+    MaxAttempts
+  Headline
+    the name of the option bounding the random draws of DistortionVarieties and RigidMultiview
+  Description
+    Text
+      A function with this option draws random data (cameras, weight vectors, slices) again
+      when a draw is degenerate, at most the given number of times, and then stops with an
+      error that says so.  ({\tt Tries}, the name ReesAlgebra and NumericalImplicitization use,
+      would clash with them in a session that loads either.)  Used by @TT "randomCameras"@ and
+      @TT "imageDimension"@ (RigidMultiview) and @TT "tropicalFan"@ and @TT "tropicalSummary"@
+      (DistortionVarieties).
+    Example
+      MaxAttempts
 ///
 
 doc ///
@@ -61,6 +80,7 @@ doc ///
 
 TEST ///
 assert(toString package RandomSeed == "AlgebraicVision");
+assert(toString package MaxAttempts == "AlgebraicVision");
 assert(toString package Symmetry == "Tropical");
 ///
 
@@ -78,6 +98,9 @@ assert(tropicalSummary(I, Parametrization => twoViewParametrization "F", Symmetr
 assert(sectionDegree(twoViewModel "E", RandomSeed => 1) == 10);
 assert(randomCameras(2, RandomSeed => 3) == randomCameras(2, RandomSeed => 3));
 assert(randomCameras(2, RandomSeed => 3) != randomCameras(2, RandomSeed => 4));
+assert(#randomCameras(2, MaxAttempts => 1, RandomSeed => 3) == 2);
+assert(try (tropicalFan(twoViewModel "E", Parametrization => twoViewParametrization "E", MaxAttempts => 0); false) else true);
+needsPackage "ReesAlgebra";   -- its Tries no longer clashes with ours
 S = ZZ/32003[x_1,x_2,y_1,y_2, Degrees => {{1,0},{1,0},{0,1},{0,1}}];
 K = ideal(x_1*y_1 + x_2*y_2, x_1^2*y_2 - x_2^2*y_1);
 assert((groebnerFanDegrees(K, Symmetry => {{1,0,3,2}}))#"bases" == 5);

@@ -33,7 +33,7 @@ export {
     -- two-view models and their distortion configurations
     "twoViewModel", "distortionConfiguration", "twoViewModelNames", "twoViewDescriptors", "twoViewParametrization",
     -- tropical varieties (Section 4.2, Table 4, Theorem 4.4)
-    "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Tries", "Candidates",
+    "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Candidates",
     -- Section 5: the f+E+lambda minimal problem, off-line
     "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable"
     }

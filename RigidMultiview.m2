@@ -21,7 +21,7 @@ newPackage(
 
 export {
     -- cameras
-    "randomCameras", "focalPoints", "isGeneralPosition", "epipole", "MaxAttempts",
+    "randomCameras", "focalPoints", "isGeneralPosition", "epipole",
     -- rings, multiview ideal, triangulation
     "multiviewRing", "rigidRing", "pointMatrices", "multiviewIdeal", "multiviewSquare", "triangulationMatrix", "cramerPoint",
     -- rigid multiview ideal

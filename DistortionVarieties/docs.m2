@@ -715,10 +715,9 @@ Key
   [tropicalFan, Parametrization]
   [tropicalFan, Symmetry]
   [tropicalFan, RandomSeed]
-  [tropicalFan, Tries]
+  [tropicalFan, MaxAttempts]
   [tropicalFan, Verbose]
   Parametrization
-  Tries
   TropicalFan
 Headline
   the tropical variety of a homogeneous prime ideal, through gfan (Section 4.2)
@@ -738,7 +737,7 @@ Inputs
     @TO coordinateSymmetries@; gfan then traverses one cone per orbit
   RandomSeed => ZZ
     seed of the random point of the parametrization
-  Tries => ZZ
+  MaxAttempts => ZZ
     how many random points to draw before giving up when they land in lower-dimensional cones
   Verbose => Boolean
     print the steps with timings
@@ -755,7 +754,7 @@ Description
     $v_k$ = the lowest exponent of $t$ in $\phi_k$; then $\omega = -v$ lies in trop$(I)$ (max
     convention).  It lies in the relative interior of a maximal cone exactly when the
     homogeneity space of the initial ideal in$_\omega(I)$ has dimension $\dim I$; otherwise new
-    weights are drawn, up to {\tt Tries} times.  gfan then computes the marked pair
+    weights are drawn, up to {\tt MaxAttempts} times.  gfan then computes the marked pair
     (in$_\omega(I)$, reduced Groebner basis) ({\tt _initialforms --ideal --pair}) and traverses
     the fan ({\tt _tropicaltraverse}, with {\tt --symmetry} when symmetries are given).  For
     the essential variety $E$ this takes about 25 seconds with its 72 coordinate symmetries,
@@ -788,7 +787,7 @@ Key
   [tropicalSummary, Parametrization]
   [tropicalSummary, Symmetry]
   [tropicalSummary, RandomSeed]
-  [tropicalSummary, Tries]
+  [tropicalSummary, MaxAttempts]
   [tropicalSummary, Verbose]
 Headline
   dimension, lineality, f-vector and multiplicities of a tropical variety (Table 4)
@@ -805,7 +804,7 @@ Inputs
     as for @TO tropicalFan@
   RandomSeed => ZZ
     as for @TO tropicalFan@
-  Tries => ZZ
+  MaxAttempts => ZZ
     as for @TO tropicalFan@
   Verbose => Boolean
     as for @TO tropicalFan@

@@ -336,5 +336,5 @@ debug DistortionVarieties
 assert(try (runGfan("test", "_nosuchprogram", ""); false) else true);
 -- retries: with one try the first random point of E lands in a lower-dimensional cone
 E = twoViewModel "E";
-assert(try (tropicalFan(E, Parametrization => twoViewParametrization "E", RandomSeed => 0, Tries => 1); false) else true);
+assert(try (tropicalFan(E, Parametrization => twoViewParametrization "E", RandomSeed => 0, MaxAttempts => 1); false) else true);
 ///

@@ -10,7 +10,7 @@
 -- when the homogeneity space of in_omega(I) (read off the exponent differences within the
 -- initial forms of the reduced Groebner basis for the weight order refining omega, a Groebner
 -- basis of in_omega(I)) has dimension dim I; otherwise (the point landed in a
--- lower-dimensional cone) new random weights are drawn, up to Tries times.  The marked pair
+-- lower-dimensional cone) new random weights are drawn, up to MaxAttempts times.  The marked pair
 -- (in_omega(I), reduced Groebner basis) that the traversal starts from is then made by gfan
 -- itself (_initialforms --ideal --pair): a pair built in M2 from the same omega is not always
 -- in the form _tropicaltraverse expects.
@@ -166,7 +166,7 @@ parametrizedWeight = (fn, I, phi, seed, tries, say) -> (
         say("starting point " | toString attempt | ": homogeneity space of dimension " | toString h | " (need " | toString d | ")");
         if h == d then return omega);
     error(fn | ": no random point of the Parametrization landed in a maximal cone in " | toString tries
-        | " tries; raise Tries or check that the Parametrization is dominant onto V(I)"))
+        | " tries; raise MaxAttempts or check that the Parametrization is dominant onto V(I)"))
 
 checkParametrization = (fn, I, phi) -> (
     R := ring I;
@@ -185,7 +185,7 @@ checkParametrization = (fn, I, phi) -> (
         error(fn | ": the Parametrization does not lie on V(I): some generator of I does not vanish on it");
     phiQ)
 
-tropicalFan = method(Options => {Parametrization => null, Symmetry => {}, RandomSeed => 0, Tries => 10, Verbose => false})
+tropicalFan = method(Options => {Parametrization => null, Symmetry => {}, RandomSeed => 0, MaxAttempts => 10, Verbose => false})
 tropicalFan Ideal := TropicalFan => o -> I -> (
     fn := "tropicalFan";
     R := ring I;
@@ -193,6 +193,8 @@ tropicalFan Ideal := TropicalFan => o -> I -> (
         error(fn | ": expected an ideal in a polynomial ring over QQ, got one in " | toString R);
     if not isHomogeneous I then error(fn | ": expected a homogeneous ideal");
     if I == 0 or I == 1 then error(fn | ": expected a proper nonzero ideal");
+    if not (instance(o.MaxAttempts, ZZ) and o.MaxAttempts > 0) then
+        error(fn | ": expected MaxAttempts a positive integer, got " | toString o.MaxAttempts);
     syms := o.Symmetry;
     if not instance(syms, List) then error(fn | ": expected Symmetry a list of permutations, got " | toString syms);
     for p in syms do (
@@ -210,7 +212,7 @@ tropicalFan Ideal := TropicalFan => o -> I -> (
     -- itself in both cases, so that it is consistent with gfan's term orders
     start := if phi === null then runGfan(fn, "_tropicalstartingcone", gfanIdealString I)
         else (
-            omega := parametrizedWeight(fn, I, phi, o.RandomSeed, o.Tries, say);
+            omega := parametrizedWeight(fn, I, phi, o.RandomSeed, o.MaxAttempts, say);
             runGfan(fn, "_initialforms --ideal --pair", gfanIdealString I | gfanVectorString omega | newline));
     say "starting cone";
     symText := if #syms == 0 then "" else "{" | demark(",", apply(syms, gfanVectorString)) | "}" | newline;

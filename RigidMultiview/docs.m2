@@ -69,7 +69,6 @@ Key
   [randomCameras, Height]
   [randomCameras, RandomSeed]
   [randomCameras, MaxAttempts]
-  MaxAttempts
 Headline
   random cameras with focal points in general position
 Usage

@@ -38,6 +38,7 @@ DV_BAD_INPUT = [
     ('distort(x^2+y^2, 5, {1,2,3})', "does not exist"),
     ('distort(x^2, 0, {1,2,3}, ScrollOrder => "Up")', "unknown ScrollOrder"),
     ('chowPoint ideal(x+y)', "not a monomial"),
+    ('tropicalFan(twoViewModel "E", MaxAttempts => 0)', "expected MaxAttempts a positive integer"),
 ]
 
 RM_BAD_INPUT = [

@@ -155,14 +155,8 @@ def test_sweep_local_pool_records_everything_and_resumes(tmp_path):
         assert (again.skipped, again.done, again.failed) == (6, 0, 2)
 
 
-def test_same_spec_and_seed_give_the_same_result(tmp_path):
-    spec = {"kind": "rm", "n": 2, "seed": 4, "field": 32003}
-    [a] = run_batch([spec])
-    [b] = run_batch([spec])
-    assert a["status"] == b["status"] == "done"
-    strip = lambda r: {k: v for k, v in r.items() if not k.startswith("ms_")}  # noqa: E731
-    assert strip(a["result"]) == strip(b["result"])
-    assert a["result"]["num_gens"] == 11
+# the same spec and seed give the same result: tests/test_rm_package.py::test_same_seed_same_result
+# (an rm job run twice), tests/test_minimal.py and tests/test_scenes.py (fel jobs)
 
 
 KILL_SCRIPT = textwrap.dedent("""
