@@ -35,7 +35,8 @@ export {
     -- tropical varieties (Section 4.2, Table 4, Theorem 4.4)
     "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Candidates",
     -- Section 5: the f+E+lambda minimal problem, off-line
-    "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable"
+    "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable",
+    "MinimalProblem", "minimalProblem", "randomInstance"
     }
 
 load "./DistortionVarieties/configurations.m2"
@@ -46,6 +47,7 @@ load "./DistortionVarieties/degrees.m2"
 load "./DistortionVarieties/models.m2"
 load "./DistortionVarieties/tropical.m2"
 load "./DistortionVarieties/solver.m2"
+load "./DistortionVarieties/problems.m2"
 
 beginDocumentation()
 load "./DistortionVarieties/docs.m2"

@@ -65,6 +65,10 @@ Subnodes
   :The f+E+lambda minimal problem (Section 5)
   fELambdaGenerators
   fELambdaTemplate
+  :Minimal problems of Tables 1-3
+  MinimalProblem
+  minimalProblem
+  randomInstance
 ///
 
 doc ///
@@ -950,3 +954,97 @@ SeeAlso
   tropicalDistortionCheck
   distortionDegree
 ///
+
+doc ///
+Key
+  MinimalProblem
+  (net, MinimalProblem)
+  (degree, MinimalProblem)
+  (ideal, MinimalProblem)
+Headline
+  the minimal problem of a distortion variety: correspondences, solutions, data rows
+Description
+  Text
+    Made by @TO minimalProblem@.  A hash table with the @TT "descriptor"@, the @TT "model"@ (F, E,
+    G, G', G''), the @TT "ideal"@ of $X_{[u]}$ (@TO distortionIdeal@), the number of
+    @TT "points"@ (correspondences, $\dim X_{[u]}$), the @TT "degree"@ (solutions, $\deg X_{[u]}$),
+    the distortion @TT "parameters"@ and the sides they act on (@TT "left"@, @TT "right"@), and
+    the @TT "rows"@: for each coordinate of $X_{[u]}$ the coefficient of the linear equation of one
+    correspondence, a polynomial in $(u_1, v_1)$ (the right camera's point) and $(u_2, v_2)$ (the
+    left camera's).  @TO degree@ and @TO ideal@ read the last two.
+  Example
+    P = minimalProblem "F+lambda"
+    degree P, P#"points"
+SeeAlso
+  minimalProblem
+  randomInstance
+///
+
+doc ///
+Key
+  minimalProblem
+  (minimalProblem, String)
+Headline
+  the minimal problem of a two-view descriptor (Tables 1-3)
+Usage
+  P = minimalProblem desc
+Inputs
+  desc:String
+    a descriptor such as {\tt "f+E+lambda"}, one of @TT "twoViewDescriptors"@
+Outputs
+  P:MinimalProblem
+Description
+  Text
+    For a descriptor "left + X + right" the distortion variety $X_{[u]}$ has the coordinates
+    $m_{ij,e} = \lambda^e x_{ij}$.  A correspondence, $U_1$ in the right camera and $U_2$ in the
+    left one (the reading of (6): the right camera acts on the columns of $x$), lifts to
+    $a = (U_2, 1 + \sum_p \lambda_p |U_2|^{2 k_p})$ and $b = (U_1, \dots)$ with the parameters
+    of each side ($k_p = 1$ for $\lambda$, $2$ for $\mu$), and $a^T x b = 0$ is the linear
+    equation $\sum c_{ij,e} m_{ij,e} = 0$, $c_{ij,e}$ the coefficient of $\lambda^e$ in
+    $a_i b_j$.  $k = \dim X_{[u]}$ generic correspondences cut $X_{[u]}$ in $\deg X_{[u]}$
+    points: the minimal problem, whose solutions are the unknowns ($x$ up to scale, the
+    $\lambda$'s, and through the model the focal lengths).  @TO randomInstance@ checks it.
+    Section 5's f+E+lambda: 7 correspondences, 23 solutions.
+  Example
+    P = minimalProblem "f+E+lambda"
+    take(P#"rows", 4)
+    P#"right"
+SeeAlso
+  MinimalProblem
+  randomInstance
+  distortionIdeal
+  distortionConfiguration
+///
+
+doc ///
+Key
+  randomInstance
+  (randomInstance, MinimalProblem)
+  [randomInstance, RandomSeed]
+  [randomInstance, CoefficientRing]
+Headline
+  a random instance of a minimal problem over a finite field
+Usage
+  randomInstance P
+Inputs
+  P:MinimalProblem
+  RandomSeed => ZZ
+  CoefficientRing => Ring
+    a finite prime field ZZ/p
+Outputs
+  :HashTable
+    the @TT "data"@ matrix of $k$ random correspondences ($k \times N$), a random basis
+    @TT "nullspace"@ of its kernel, and the @TT "polynomials"@ (and @TT "ideal"@) of the
+    generators of $X_{[u]}$ in the affine chart $m = g_1 n_1 + \dots + g_s n_s + n_{s+1}$ of (26)
+Description
+  Text
+    The instance has $\deg X_{[u]}$ solutions exactly when the correspondences are generic
+    enough; for every problem of Tables 1 and 2 they are (the TEST checks all thirteen).
+  Example
+    P = minimalProblem "E+lambda";
+    I = (randomInstance(P, RandomSeed => 3))#"ideal";
+    (dim I, degree I) == (0, degree P)
+SeeAlso
+  minimalProblem
+///
+

@@ -338,3 +338,24 @@ assert(try (runGfan("test", "_nosuchprogram", ""); false) else true);
 E = twoViewModel "E";
 assert(try (tropicalFan(E, Parametrization => twoViewParametrization "E", RandomSeed => 0, MaxAttempts => 1); false) else true);
 ///
+
+-- every minimal problem of Tables 1 and 2: k correspondences cut X_[u] to deg X_[u] points
+TEST ///
+expected = hashTable {"lambda+F+lambda" => (8, 16), "lambda+E+lambda" => (6, 52), "lambdaf+E+flambda" => (7, 68),
+    "lambda+E+flambda" => (7, 42), "F+lambda" => (8, 8), "E+lambda" => (6, 26), "f+E+flambda" => (7, 37),
+    "E+flambda" => (7, 19), "f+E+lambda" => (7, 23), "lambda1+F+lambda2" => (9, 24), "lambda1+E+lambda2" => (7, 76),
+    "lambda1f+E+flambda2" => (8, 104), "lambda1+E+flambda2" => (8, 56)};
+for d in keys expected do (
+    P := minimalProblem d;
+    assert((P#"points", degree P) == expected#d);
+    I := (randomInstance(P, RandomSeed => 2))#"ideal";
+    assert((dim I, degree I) == (0, degree P)));
+-- Section 5's rows, with (u1, v1) the distorted right camera's point
+P = minimalProblem "f+E+lambda";
+(u1, v1, u2, v2) = toSequence gens ring first P#"rows";
+assert(P#"rows" == {u2*u1, u2*v1, u2, u2*(u1^2 + v1^2), v2*u1, v2*v1, v2, v2*(u1^2 + v1^2), u1, v1, 1, u1^2 + v1^2});
+assert(P#"right" == {"lambda"} and P#"left" == {});
+assert(try (minimalProblem "F+mu"; false) else true);
+assert(try (randomInstance(P, CoefficientRing => QQ); false) else true);
+///
+

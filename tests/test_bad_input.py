@@ -39,6 +39,8 @@ DV_BAD_INPUT = [
     ('distort(x^2, 0, {1,2,3}, ScrollOrder => "Up")', "unknown ScrollOrder"),
     ('chowPoint ideal(x+y)', "not a monomial"),
     ('tropicalFan(twoViewModel "E", MaxAttempts => 0)', "expected MaxAttempts a positive integer"),
+    ('minimalProblem "F+mu"', "unknown descriptor"),
+    ('randomInstance(minimalProblem "F+lambda", CoefficientRing => QQ)', "expected CoefficientRing a finite prime field"),
 ]
 
 RM_BAD_INPUT = [
