@@ -36,7 +36,7 @@ export {
     "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Candidates",
     -- Section 5: the f+E+lambda minimal problem, off-line
     "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable",
-    "MinimalProblem", "minimalProblem", "randomInstance"
+    "MinimalProblem", "minimalProblem", "randomInstance", "EliminationTemplate", "eliminationTemplate"
     }
 
 load "./DistortionVarieties/configurations.m2"

@@ -69,6 +69,8 @@ Subnodes
   MinimalProblem
   minimalProblem
   randomInstance
+  EliminationTemplate
+  eliminationTemplate
 ///
 
 doc ///
@@ -1046,5 +1048,71 @@ Description
     (dim I, degree I) == (0, degree P)
 SeeAlso
   minimalProblem
+///
+
+doc ///
+Key
+  EliminationTemplate
+  (net, EliminationTemplate)
+Headline
+  an elimination template of a minimal problem
+Description
+  Text
+    Made by @TO eliminationTemplate@: the @TT "template"@ matrix over ZZ/p with columns
+    E | R | B (@TT "E"@, @TT "R"@, the standard monomials @TT "basis"@), its @TT "rows"@ (generator
+    index, multiplier), the @TT "action"@ variable, the @TT "expansion"@ degree, the
+    @TT "shape"@, @TT "fullRows"@ before the removal, and the random @TT "instance"@ it was made from.
+  Example
+    T = eliminationTemplate minimalProblem "F+lambda"
+    T#"shape"
+SeeAlso
+  eliminationTemplate
+  fELambdaTemplate
+///
+
+doc ///
+Key
+  eliminationTemplate
+  (eliminationTemplate, MinimalProblem)
+  [eliminationTemplate, RandomSeed]
+  [eliminationTemplate, CoefficientRing]
+  [eliminationTemplate, ActionVariable]
+  [eliminationTemplate, Degree]
+  [eliminationTemplate, Strategy]
+Headline
+  an elimination template of a minimal problem, by expansion and greedy row removal
+Usage
+  eliminationTemplate P
+Inputs
+  P:MinimalProblem
+  RandomSeed => ZZ
+    of the random instance (@TO randomInstance@)
+  CoefficientRing => Ring
+    a finite prime field
+  ActionVariable => ZZ
+    the index $a$ of the action variable $g_a$; default the last one
+  Degree => ZZ
+    the expansion's total degree; default the smallest that works
+  Strategy => String
+    {\tt "Greedy"} (rows removed while the template still works) or {\tt "None"}
+Outputs
+  :EliminationTemplate
+Description
+  Text
+    Section 5's construction for any minimal problem: the standard monomials $B$ of a random
+    instance (grevlex), $R = g_a B \setminus B$, the generators times every monomial up to the
+    expansion degree, columns ordered E | R | B, and rows removed (blocks first, halved when a
+    block cannot go) while rank $[A_E | A_R]$ = rank $A_E + |R|$, which is what lets the on-line
+    solver reduce $R$ to $B$ and build the action matrix.  For f+E+lambda the defaults give
+    Section 5's $103 \times 126$ template (as @TO fELambdaTemplate@ does); these templates are
+    far from the smallest known (F+lambda: $7 \times 15$), which need the reductions of the
+    literature.
+  Example
+    T = eliminationTemplate(minimalProblem "F+lambda", Strategy => "None")
+    T' = eliminationTemplate minimalProblem "F+lambda"
+SeeAlso
+  EliminationTemplate
+  minimalProblem
+  fELambdaTemplate
 ///
 

@@ -75,3 +75,78 @@ randomInstance MinimalProblem := HashTable => o -> P -> (
     phi := map(T, Sp, flatten entries (sub(Nm, T) * transpose matrix{gens T | {1_T}}));
     G := apply(flatten entries mingens J, f -> phi sub(f, Sp));
     new HashTable from {"data" => C, "nullspace" => Nm, "polynomials" => G, "ideal" => ideal G})
+
+-- the elimination template of an instance (Section 5's construction for any minimal problem):
+-- the standard monomials B of the instance (grevlex), R = g_a B minus B for the action variable
+-- g_a, the generators times every monomial up to total degree Degree (the smallest degree whose
+-- expansion reduces R to B, unless given), columns E | R | B, then rows removed greedily (last
+-- first) while rank [A_E | A_R] = rank A_E + |R| still holds, and the unused E columns dropped
+EliminationTemplate = new Type of HashTable
+EliminationTemplate.synonym = "elimination template"
+net EliminationTemplate := T -> net(T#"descriptor" | ": template " | toString T#"shape"#0 | " x " | toString T#"shape"#1
+    | ", " | toString(#T#"basis") | " standard monomials, action g_" | toString T#"action"
+    | ", expansion degree " | toString T#"expansion")
+
+-- one coefficients call for all rows (one call per row, and concatenating them, cost 100x more)
+templateMatrix = (F, rows, cols) -> transpose last coefficients(matrix{apply(rows, r -> r#1 * F#(r#0))}, Monomials => cols)
+
+eliminationTemplate = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/30011, ActionVariable => null,
+    Degree => null, Strategy => "Greedy"})
+eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
+    fn := "eliminationTemplate";
+    if not member(o.Strategy, {"Greedy", "None"}) then
+        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"Greedy\" or \"None\"");
+    inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing);
+    F := sort(inst#"polynomials", f -> (first degree f, f));
+    J := ideal F;
+    if dim J != 0 or degree J != degree P then
+        error(fn | ": the random instance is degenerate (dim " | toString dim J | ", degree " | toString degree J
+            | "); try another RandomSeed");
+    T := ring J;
+    s := numgens T;
+    a := if o.ActionVariable === null then s else o.ActionVariable;
+    if not (instance(a, ZZ) and 1 <= a and a <= s) then
+        error(fn | ": expected ActionVariable an integer from 1 to " | toString s | ", got " | toString a);
+    B := apply(flatten entries basis(T / J), b -> lift(b, T));
+    gv := T_(a - 1);
+    Bset := set B;
+    R := sort toList(set apply(B, b -> gv * b) - Bset);
+    nR := #R;
+    degs := apply(F, f -> first degree f);
+    attempt := D -> (
+        mons := flatten entries basis(0, D, T);
+        E0 := select(mons, m -> not Bset#?m and not member(m, R));
+        rows := flatten apply(#F, i -> apply(flatten entries basis(0, D - degs#i, T), mu -> (i, mu)));
+        A := templateMatrix(F, rows, E0 | R | B);
+        nE := #E0;
+        eCols := toList(0 ..< nE); erCols := toList(0 ..< nE + nR);
+        reduces := ks -> (As := A^ks; rank As_erCols == rank As_eCols + nR);
+        (mons, E0, rows, A, eCols, reduces));
+    D0 := max(degs | apply(R, m -> first degree m));
+    Ds := if o.Degree =!= null then {o.Degree} else toList(D0 .. D0 + 6);
+    found := null;
+    for D in Ds do (
+        t := attempt D;
+        if (t#5) toList(0 ..< #(t#2)) then (found = (D, t); break));
+    if found === null then error(fn | ": no expansion up to total degree " | toString last Ds | " reduces R to B");
+    (D, t) := found;
+    (mons, E0, rows, A, eCols, reduces) := t;
+    keep := set toList(0 ..< #rows);
+    drop' := block -> (
+        trial := sort toList(keep - set block);
+        if reduces trial then keep = set trial
+        else if #block > 1 then (h := #block // 2; drop' take(block, h); drop' drop(block, h)));
+    if o.Strategy == "Greedy" then (
+        size := max(1, #rows // 16);
+        for c in reverse pack(size, toList(0 ..< #rows)) do drop' reverse c);
+    keep = sort toList keep;
+    Ak := A^keep;
+    used := select(eCols, j -> Ak_{j} != 0);
+    E := apply(used, j -> E0#j);
+    Ak = Ak_(used | toList(#E0 ..< #E0 + nR + #B));
+    new EliminationTemplate from {
+        "descriptor" => P#"descriptor", "polynomials" => F, "degrees" => degs, "instance" => inst,
+        "basis" => B, "action" => a, "R" => R, "E" => E, "expansion" => D,
+        "rows" => apply(keep, k -> rows#k), "fullRows" => #rows, "monomials" => #mons,
+        "template" => Ak, "rankE" => rank Ak_(toList(0 ..< #E)),
+        "shape" => (#keep, #E + nR + #B)})

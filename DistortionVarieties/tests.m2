@@ -359,3 +359,15 @@ assert(try (minimalProblem "F+mu"; false) else true);
 assert(try (randomInstance(P, CoefficientRing => QQ); false) else true);
 ///
 
+-- the general template: F+lambda, and Section 5's 103 x 126 for f+E+lambda from the general code
+TEST ///
+T = eliminationTemplate minimalProblem "F+lambda";
+assert(T#"shape" == (27, 35) and #T#"basis" == 8 and T#"expansion" == 4);
+A = T#"template"; nE = #T#"E"; nR = #T#"R";
+assert(rank A_(toList(0 ..< nE + nR)) == rank A_(toList(0 ..< nE)) + nR);
+T = eliminationTemplate minimalProblem "f+E+lambda";
+assert(T#"shape" == (103, 126) and #T#"basis" == 23 and T#"action" == 4 and T#"expansion" == 5);
+assert(try (eliminationTemplate(minimalProblem "F+lambda", ActionVariable => 7); false) else true);
+assert(try (eliminationTemplate(minimalProblem "F+lambda", Strategy => "Fast"); false) else true);
+///
+

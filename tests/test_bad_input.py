@@ -41,6 +41,7 @@ DV_BAD_INPUT = [
     ('tropicalFan(twoViewModel "E", MaxAttempts => 0)', "expected MaxAttempts a positive integer"),
     ('minimalProblem "F+mu"', "unknown descriptor"),
     ('randomInstance(minimalProblem "F+lambda", CoefficientRing => QQ)', "expected CoefficientRing a finite prime field"),
+    ('eliminationTemplate(minimalProblem "F+lambda", ActionVariable => 7)', "expected ActionVariable an integer from 1 to 3"),
 ]
 
 RM_BAD_INPUT = [
