@@ -248,13 +248,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _terminate(signum: int, frame: object) -> None:
-    raise KeyboardInterrupt   # SIGTERM stops a sweep as Ctrl-C does
+    """SIGTERM stops a sweep as Ctrl-C does; a second signal (``timeout`` forwards its own, an
+    impatient Ctrl-C) must not interrupt the cleanup that kills the running jobs, so further ones
+    are ignored."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    raise KeyboardInterrupt
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     from .sweep import SweepInterrupted
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:
         return args.func(args)
     except SweepInterrupted as exc:
@@ -267,7 +272,8 @@ def main(argv: list[str] | None = None) -> int:
         print("avdriver: interrupted", file=sys.stderr)
         return 130
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 if __name__ == "__main__":

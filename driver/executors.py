@@ -32,6 +32,9 @@ def make_executor(scheduler: str | None = None, workers: int | None = None,
         pool = LocalExecutor(workers or default_workers())
         try:
             yield pool
+        except BaseException:   # an interrupt anywhere: the running jobs go, nothing waits for them
+            pool.kill()
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
         return

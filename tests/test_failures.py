@@ -75,11 +75,15 @@ def no_leftovers(env, seconds: float = 10) -> None:
 
 
 SWEEP = textwrap.dedent("""
+    import signal
     import sys
+    from driver.cli import _terminate     # the CLI's handling of SIGTERM and SIGINT
     from driver.executors import make_executor
     from driver.store import Store
     from driver.sweep import SweepInterrupted, run_sweep
     specs = {specs!r}
+    signal.signal(signal.SIGTERM, _terminate)
+    signal.signal(signal.SIGINT, _terminate)
     try:
         with Store({store!r}) as st, make_executor(None, 2) as ex:
             run_sweep(st, "f", specs, ex, batch_size=1, progress=False)
@@ -139,6 +143,20 @@ def test_sigint_stops_a_sweep_at_once_and_it_resumes(tmp_path, env):
     with Store(store) as st:
         recs = list(st.records("f"))
     assert len(recs) == 16 and all(r.status == "done" and r.attempts == 1 for r in recs)
+
+
+def test_two_quick_sigterms_still_stop_a_sweep_at_once(tmp_path, env):
+    """``timeout`` forwards its SIGTERM to the driver it already signalled: the second signal must
+    not cut the cleanup short (it did: the driver then waited for the running M2 job to end)."""
+    specs = [{"kind": "probe", "behaviour": "hang", "seed": s} for s in range(4)]
+    proc, _, _ = start_sweep(tmp_path, env, specs)
+    assert wait_until(lambda: sum(c.strip() == "sleep 600" for _, c in tagged(env["tag"])) == 2, 60)
+    t0 = time.monotonic()
+    proc.terminate()
+    proc.terminate()
+    proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 5 and proc.returncode == 130
+    no_leftovers(env)
 
 
 @pytest.mark.parametrize("how", ["sigterm", "timeout"])
