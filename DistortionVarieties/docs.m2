@@ -1094,6 +1094,7 @@ Inputs
   Degree => ZZ
     the expansion's total degree; default the smallest that works
   Strategy => String
+    {\tt "RankProfile"} (the first row basis of $[A_E | A_R]$, rows by multiplier degree),
     {\tt "Greedy"} (rows removed while the template still works) or {\tt "None"}
 Outputs
   :EliminationTemplate
@@ -1101,15 +1102,18 @@ Description
   Text
     Section 5's construction for any minimal problem: the standard monomials $B$ of a random
     instance (grevlex), $R = g_a B \setminus B$, the generators times every monomial up to the
-    expansion degree, columns ordered E | R | B, and rows removed (blocks first, halved when a
-    block cannot go) while rank $[A_E | A_R]$ = rank $A_E + |R|$, which is what lets the on-line
-    solver reduce $R$ to $B$ and build the action matrix.  For f+E+lambda the defaults give
+    expansion degree, columns ordered E | R | B, and only rows that keep rank $[A_E | A_R]$ =
+    rank $A_E + |R|$, which is what lets the on-line solver reduce $R$ to $B$ and build the action
+    matrix: by default the first row basis of $[A_E | A_R]$ with the rows ordered by the degree of
+    their multiplier (any row basis $S$ has rank $A_E(S) \ge$ rank $[A_E | A_R](S) - |R|$ = rank
+    $A_E$), or the greedy removal of Section 5 (the same shapes for F+lambda, E+lambda, f+E+lambda).  For f+E+lambda the defaults give
     Section 5's $103 \times 126$ template (as @TO fELambdaTemplate@ does); these templates are
     far from the smallest known (F+lambda: $7 \times 15$), which need the reductions of the
     literature.
   Example
     T = eliminationTemplate(minimalProblem "F+lambda", Strategy => "None")
     T' = eliminationTemplate minimalProblem "F+lambda"
+    T'' = eliminationTemplate(minimalProblem "F+lambda", Strategy => "Greedy")
 SeeAlso
   EliminationTemplate
   minimalProblem

@@ -91,11 +91,11 @@ net EliminationTemplate := T -> net(T#"descriptor" | ": template " | toString T#
 templateMatrix = (F, rows, cols) -> transpose last coefficients(matrix{apply(rows, r -> r#1 * F#(r#0))}, Monomials => cols)
 
 eliminationTemplate = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/30011, ActionVariable => null,
-    Degree => null, Strategy => "Greedy"})
+    Degree => null, Strategy => "RankProfile"})
 eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
     fn := "eliminationTemplate";
-    if not member(o.Strategy, {"Greedy", "None"}) then
-        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"Greedy\" or \"None\"");
+    if not member(o.Strategy, {"RankProfile", "Greedy", "None"}) then
+        error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"RankProfile\", \"Greedy\" or \"None\"");
     inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing);
     F := sort(inst#"polynomials", f -> (first degree f, f));
     J := ideal F;
@@ -140,6 +140,10 @@ eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
         size := max(1, #rows // 16);
         for c in reverse pack(size, toList(0 ..< #rows)) do drop' reverse c);
     keep = sort toList keep;
+    if o.Strategy == "RankProfile" then (
+        ord := sort(toList(0 ..< #rows), k -> (first degree rows#k#1, k));
+        prof := rowRankProfile mutableMatrix((A^ord)_(toList(0 ..< #E0 + nR)), Dense => true);
+        keep = sort apply(prof, j -> ord#j));
     Ak := A^keep;
     used := select(eCols, j -> Ak_{j} != 0);
     E := apply(used, j -> E0#j);

@@ -367,6 +367,7 @@ A = T#"template"; nE = #T#"E"; nR = #T#"R";
 assert(rank A_(toList(0 ..< nE + nR)) == rank A_(toList(0 ..< nE)) + nR);
 T = eliminationTemplate minimalProblem "f+E+lambda";
 assert(T#"shape" == (103, 126) and #T#"basis" == 23 and T#"action" == 4 and T#"expansion" == 5);
+assert((eliminationTemplate(minimalProblem "F+lambda", Strategy => "Greedy"))#"shape" == (27, 35));
 assert(try (eliminationTemplate(minimalProblem "F+lambda", ActionVariable => 7); false) else true);
 assert(try (eliminationTemplate(minimalProblem "F+lambda", Strategy => "Fast"); false) else true);
 ///
