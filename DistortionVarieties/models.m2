@@ -114,7 +114,7 @@ parseDescriptor = (fn, desc) -> (
         (pw, if member(nm, apply(right, first)) then 0 else 1, nm));
     params := apply(sort apply(names, nm -> keyOf nm), q -> q#2);
     new HashTable from {"model" => model, "left" => apply(left, first), "right" => apply(right, first),
-        "parameters" => params})
+        "parameters" => params, "powers" => hashTable(left | right)})
 
 -- the configuration: x_ij is multiplied by (row factor i of the left vector) times (column
 -- factor j of the right vector); rows/columns 1,2 carry 1, row/column 3 carries

@@ -21,7 +21,7 @@ ideal MinimalProblem := P -> P#"ideal"
 correspondencePolynomials = (P, S) -> (
     D := distortionRingData S;
     params := P#"parameters";
-    power := nm -> if match("^lambda", nm) then 1 else 2;
+    power := nm -> P#"powers"#nm;   -- of |U|^2: 1 for lambda, 2 for mu (parseSide)
     u := local u; v := local v; l := local l;
     Q := QQ(monoid[u_1, v_1, u_2, v_2, l_1 .. l_(#params)]);
     (u1, v1, u2, v2) := toSequence take(gens Q, 4);

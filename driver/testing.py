@@ -70,6 +70,6 @@ def _pyprobe(spec: dict[str, Any]) -> Any:
 
 TEST_KINDS: dict[str, Kind] = {
     "probe": Kind("probe", {"behaviour": str}, "probe.m2", before_batch=_before_m2,
-                  optional=("value", "seed", "text", "marker", "pad")),
+                  optional=("value", "seed", "text", "marker")),
     "probe_py": Kind("probe_py", {"behaviour": str}, batchable=False, python=_pyprobe, optional=("value", "seed", "log")),
 }
