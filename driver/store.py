@@ -236,16 +236,21 @@ class Store:
         return n
 
     # -- claims: sweeps that share a store share its jobs -----------------------------------
-    def claim(self, hashes: Iterable[str], owner: str) -> set[str]:
-        """Claim for ``owner`` (one sweep) the jobs among ``hashes`` that no live sweep holds; return
-        the ones that are now ``owner``'s.  Claims of a sweep that is gone (its process ended on
-        this host, or it has not renewed them for CLAIM_TTL seconds) are dropped first."""
+    def claim(self, hashes: Iterable[str], owner: str, since: float | None = None) -> set[str]:
+        """Claim for ``owner`` (one sweep) the jobs among ``hashes`` that no live sweep holds and, if
+        ``since`` is given, that no sweep has recorded since then (a job another sweep finished
+        after ours started is its, even though its claim is gone); return the ones that are now
+        ``owner``'s.  Claims of a sweep that is gone (its process ended on this host, or it has not
+        renewed them for CLAIM_TTL seconds) are dropped first."""
         now, host, pid = time.time(), socket.gethostname(), os.getpid()
         mine: set[str] = set()
         with self._write() as db:
             self._drop_stale(db, now)
             for h in hashes:
                 row = db.execute("SELECT owner FROM claims WHERE hash=?", (h,)).fetchone()
+                if row is None and since is not None and db.execute(
+                        "SELECT 1 FROM jobs WHERE hash=? AND finished >= ?", (h, since)).fetchone():
+                    continue
                 if row is None:
                     db.execute("INSERT INTO claims VALUES (?,?,?,?,?)", (h, owner, host, pid, now))
                     mine.add(h)

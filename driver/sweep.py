@@ -114,7 +114,7 @@ def run_sweep(store: Store, sweep: str, specs: list[dict[str, Any]], executor: E
         while queue or running or deferred:
             while queue and len(running) < width:
                 b = queue.pop()
-                mine = store.claim([spec_hash(x) for x in b], owner)
+                mine = store.claim([spec_hash(x) for x in b], owner, since=started)
                 deferred.update({spec_hash(x): x for x in b if spec_hash(x) not in mine})
                 b = [x for x in b if spec_hash(x) in mine]
                 if b:

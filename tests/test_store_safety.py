@@ -146,3 +146,34 @@ def test_a_read_only_store_is_read_and_not_written(read_only_store, capsys):
         assert st.get({"kind": "probe", "behaviour": "ok", "seed": 1}).result == {"v": 1}
     with pytest.raises(DriverError, match="read-only"):
         Store(read_only_store)
+
+
+class _OtherSweepFinishes:
+    """An executor that, when the first batch is submitted, records job ``target`` as another
+    sweep would that claimed, ran and recorded it meanwhile (its claim is gone again)."""
+
+    def __init__(self, inner, store_path, spec, code):
+        self.inner, self.store_path, self.spec, self.code, self.fired = inner, store_path, spec, code, False
+        self.workers = inner.workers
+
+    def submit(self, fn, *args, **kw):
+        if not self.fired:
+            self.fired = True
+            with Store(self.store_path) as other:
+                other.record("other", self.spec, "done", result={"value": 3}, code=self.code)
+        return self.inner.submit(fn, *args, **kw)
+
+    def kill(self):
+        self.inner.kill()
+
+
+def test_a_job_another_sweep_recorded_meanwhile_is_not_run_again(tmp_path):
+    from driver.provenance import code_group, code_version
+    log = tmp_path / "runs.log"
+    specs = [{"kind": "probe_py", "behaviour": "ok", "value": k, "seed": k, "log": str(log)} for k in range(5)]
+    with Store(tmp_path / "m.sqlite") as st, make_executor(None, 1) as ex:
+        spy = _OtherSweepFinishes(ex, tmp_path / "m.sqlite", specs[3], code_version(code_group("probe_py")))
+        stats = run_sweep(st, "m", specs, spy, batch_size=1, progress=False, window=1)
+        assert (stats.done, stats.elsewhere, stats.failed) == (4, 1, 0)
+        assert sorted(log.read_text().split(), key=int) == ["0", "1", "2", "4"]
+        assert st.get(specs[3]).sweep == "other"
