@@ -973,10 +973,13 @@ Description
     the distortion @TT "parameters"@ and the sides they act on (@TT "left"@, @TT "right"@), and
     the @TT "rows"@: for each coordinate of $X_{[u]}$ the coefficient of the linear equation of one
     correspondence, a polynomial in $(u_1, v_1)$ (the right camera's point) and $(u_2, v_2)$ (the
-    left camera's).  @TO degree@ and @TO ideal@ read the last two.
+    left camera's), in the order of the @TT "coordinates"@: coordinate $k$ is $\lambda^e x_{i+1,j+1}$,
+    given as $(i, j, e)$, $e$ the exponents of the parameters.  @TO degree@ and @TO ideal@ read
+    the degree and the ideal.
   Example
     P = minimalProblem "F+lambda"
     degree P, P#"points"
+    P#"coordinates"
 SeeAlso
   minimalProblem
   randomInstance
@@ -1061,7 +1064,9 @@ Description
     Made by @TO eliminationTemplate@: the @TT "template"@ matrix over ZZ/p with columns
     E | R | B (@TT "E"@, @TT "R"@, the standard monomials @TT "basis"@), its @TT "rows"@ (generator
     index, multiplier), the @TT "action"@ variable, the @TT "expansion"@ degree, the
-    @TT "shape"@, @TT "fullRows"@ before the removal, and the random @TT "instance"@ it was made from.
+    @TT "shape"@, @TT "fullRows"@ before the removal, the random @TT "instance"@ it was made from,
+    its @TT "polynomials"@ (the generators in the chart, by degree) and the same
+    @TT "generators"@ over QQ (so that a solver fills the template with the coefficients of real data).
   Example
     T = eliminationTemplate minimalProblem "F+lambda"
     T#"shape"
@@ -1106,7 +1111,10 @@ Description
     rank $A_E + |R|$, which is what lets the on-line solver reduce $R$ to $B$ and build the action
     matrix: by default the first row basis of $[A_E | A_R]$ with the rows ordered by the degree of
     their multiplier (any row basis $S$ has rank $A_E(S) \ge$ rank $[A_E | A_R](S) - |R|$ = rank
-    $A_E$), or the greedy removal of Section 5 (the same shapes for F+lambda, E+lambda, f+E+lambda).  For f+E+lambda the defaults give
+    $A_E$), or the greedy removal of Section 5 (the same shapes for F+lambda, E+lambda, f+E+lambda).
+    Of the E columns only a column basis of $A_E$ is kept (a row combination that kills it kills
+    the columns that depend on it, for generic data), so that $[A_E | A_R]$ is square and
+    invertible.  For f+E+lambda the defaults give
     Section 5's $103 \times 126$ template (as @TO fELambdaTemplate@ does); these templates are
     far from the smallest known (F+lambda: $7 \times 15$), which need the reductions of the
     literature.

@@ -49,7 +49,9 @@ minimalProblem String := MinimalProblem => desc -> (
         "descriptor" => d, "model" => P#"model", "ideal" => J,
         "points" => dim J - 1, "degree" => degree J,
         "left" => P#"left", "right" => P#"right", "parameters" => P#"parameters",
-        "rows" => correspondencePolynomials(P, S)})
+        "rows" => correspondencePolynomials(P, S),
+        -- what the coordinates of X_[u] are: variable k of ring J is lambda^e x_(i+1,j+1), as (i, j, e)
+        "coordinates" => apply((distortionRingData S)#"parametrization", ie -> (ie#0 // 3, ie#0 % 3, ie#1))})
 
 -- k random correspondences over ZZ/p: the instance's ideal in the affine chart of (26),
 -- m = g_1 n_1 + ... + g_s n_s + n_(s+1), its data matrix and null space
@@ -97,7 +99,11 @@ eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
     if not member(o.Strategy, {"RankProfile", "Greedy", "None"}) then
         error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"RankProfile\", \"Greedy\" or \"None\"");
     inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing);
-    F := sort(inst#"polynomials", f -> (first degree f, f));
+    -- the generators by degree, in the order of mingens over QQ within a degree (so that an
+    -- exported template names the generators over QQ whatever the prime)
+    G := inst#"polynomials";
+    order := sort(toList(0 ..< #G), i -> (first degree G#i, i));
+    F := apply(order, i -> G#i);
     J := ideal F;
     if dim J != 0 or degree J != degree P then
         error(fn | ": the random instance is degenerate (dim " | toString dim J | ", degree " | toString degree J
@@ -146,10 +152,14 @@ eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
         keep = sort apply(prof, j -> ord#j));
     Ak := A^keep;
     used := select(eCols, j -> Ak_{j} != 0);
+    -- of the E columns a column basis (rank profile) suffices: a row combination that kills
+    -- it kills the others, which depend on it for generic data; [A_E | A_R] is then square
+    used = apply(columnRankProfile mutableMatrix(Ak_used, Dense => true), j -> used#j);
     E := apply(used, j -> E0#j);
     Ak = Ak_(used | toList(#E0 ..< #E0 + nR + #B));
     new EliminationTemplate from {
         "descriptor" => P#"descriptor", "polynomials" => F, "degrees" => degs, "instance" => inst,
+        "generators" => (GQ := flatten entries mingens P#"ideal"; apply(order, i -> GQ#i)),
         "basis" => B, "action" => a, "R" => R, "E" => E, "expansion" => D,
         "rows" => apply(keep, k -> rows#k), "fullRows" => #rows, "monomials" => #mons,
         "template" => Ak, "rankE" => rank Ak_(toList(0 ..< #E)),

@@ -365,6 +365,12 @@ T = eliminationTemplate minimalProblem "F+lambda";
 assert(T#"shape" == (27, 35) and #T#"basis" == 8 and T#"expansion" == 4);
 A = T#"template"; nE = #T#"E"; nR = #T#"R";
 assert(rank A_(toList(0 ..< nE + nR)) == rank A_(toList(0 ..< nE)) + nR);
+-- the block over E | R is square and invertible (E a column basis), the generators over QQ are
+-- those of the ideal in the template's order
+assert(numrows A == nE + nR and T#"rankE" == nE and rank A_(toList(0 ..< nE + nR)) == nE + nR);
+P = minimalProblem "F+lambda";
+assert(set T#"generators" === set flatten entries mingens P#"ideal" and apply(T#"generators", f -> first degree f) == T#"degrees");
+assert(P#"coordinates"#3 == (0, 2, {1}) and #P#"coordinates" == numgens ring P#"ideal");
 T = eliminationTemplate minimalProblem "f+E+lambda";
 assert(T#"shape" == (103, 126) and #T#"basis" == 23 and T#"action" == 4 and T#"expansion" == 5);
 assert((eliminationTemplate(minimalProblem "F+lambda", Strategy => "Greedy"))#"shape" == (27, 35));
