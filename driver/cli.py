@@ -164,6 +164,10 @@ def _job(args: argparse.Namespace) -> int:
 def _template(args: argparse.Namespace) -> int:
     from .m2run import run_script
     from .minimal import TEMPLATE
+    if args.problem is not None:
+        return _problem_template(args)
+    if args.action is None:
+        args.action = 4
     spec = {"seed": args.seed, "prime": args.prime, "action": args.action}
     if args.action not in (1, 2, 3, 4):
         raise DriverError(f"--action must be 1, 2, 3 or 4, got {args.action}")
@@ -172,6 +176,26 @@ def _template(args: argparse.Namespace) -> int:
     target.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     print(f"wrote {target}: template {out['shape'][0]} x {out['shape'][1]}, |B| = {len(out['basis'])}, "
           f"action variable g{out['action']}")
+    return 0
+
+
+def _problem_template(args: argparse.Namespace) -> int:
+    from .m2run import run_script
+    from .solvers import DESCRIPTORS, normalize
+    from .solvers.template import load_template, template_path
+    d = normalize(args.problem)
+    if d not in DESCRIPTORS:
+        raise DriverError(f"unknown minimal problem {args.problem!r}; expected one of {', '.join(DESCRIPTORS)}")
+    spec = {"descriptor": d, "seed": args.seed, "prime": args.prime, "action": args.action,
+            "degree": args.degree, "strategy": args.strategy}
+    out = run_script("problem_template.m2", spec, timeout=args.timeout)
+    target = Path(args.out) if args.out else template_path(d)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    target.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    load_template.cache_clear()
+    load_template(str(target))          # refuse now what the solver could not use
+    print(f"wrote {target}: {d}, template {out['shape'][0]} x {out['shape'][1]}, |B| = {len(out['basis'])}, "
+          f"action variable g{out['action']}, expansion degree {out['expansion']}")
     return 0
 
 
@@ -224,13 +248,21 @@ def build_parser() -> argparse.ArgumentParser:
     j.add_argument("--memory-mb", type=positive, default=None)
     j.set_defaults(func=_job)
 
-    t = sub.add_parser("template", help="regenerate the f+E+λ elimination template (M2, off-line)",
-                       description="Compute the f+E+λ elimination template with DistortionVarieties "
-                                   "(fELambdaTemplate) and write it with its provenance as JSON.")
+    t = sub.add_parser("template", help="regenerate an elimination template (M2, off-line)",
+                       description="Compute an elimination template with DistortionVarieties and write it "
+                                   "with its provenance as JSON: with --problem DESC the template of any "
+                                   "minimal problem of Tables 1-2 (minimalProblem, eliminationTemplate) for "
+                                   "driver.solvers; without it Section 5's f+E+λ template (fELambdaTemplate).")
+    t.add_argument("--problem", default=None, help="a descriptor such as E+flambda (default: Section 5's f+E+λ)")
     t.add_argument("--seed", type=int, default=1, help="seed of the random data (default 1)")
     t.add_argument("--prime", type=int, default=30011, help="the prime p of ZZ/p (default 30011)")
-    t.add_argument("--action", type=int, default=4, help="action variable g1..g4 (default 4)")
-    t.add_argument("--out", default=None, help="output file (default: driver/data/f_e_lambda_template.json)")
+    t.add_argument("--action", type=int, default=None,
+                   help="action variable g_a (default: 4 for Section 5's template, the last one with --problem)")
+    t.add_argument("--degree", type=int, default=None, help="with --problem: the expansion degree (default: the smallest that works)")
+    t.add_argument("--strategy", choices=["RankProfile", "Greedy", "None"], default="RankProfile",
+                   help="with --problem: how rows are removed (default RankProfile)")
+    t.add_argument("--out", default=None, help="output file (default: driver/data/f_e_lambda_template.json, or "
+                                               "driver/data/templates/DESC.json with --problem)")
     t.add_argument("--timeout", type=seconds, default=600.0)
     t.set_defaults(func=_template)
 

@@ -87,7 +87,9 @@ def check_spec(spec: Any, where: str = "spec") -> None:
 
 
 def _tail(text: str, lines: int = 30) -> str:
-    return "\n".join(text.strip().splitlines()[-lines:])
+    """The last lines of M2's stderr, without its "--back trace--" lines (the error line names the problem)."""
+    kept = [ln for ln in text.strip().splitlines() if not ln.rstrip().endswith("--back trace--")]
+    return "\n".join(kept[-lines:])
 
 
 def _preexec(memory_mb: int | None):

@@ -63,14 +63,15 @@ def test_a_change_of_one_papers_code_leaves_the_others_results_current(tmp_path,
     from driver.sweep import run_sweep
 
     # every job kind has a group, and the groups cover every file of CODE_FILES except the bench
-    # scripts and the template's generator (which compute no stored result)
+    # scripts and the templates' generators (which compute no stored result)
     assert {pv.code_group(k) for k in kinds()} == set(pv.CODE_GROUPS)  # the test kind "probe" too
     root = pv.REPO_ROOT
     files = lambda pats: {p for pat in pats for p in root.glob(pat)}  # noqa: E731
     grouped = set().union(*(files(g) for g in pv.CODE_GROUPS.values()))
     assert grouped <= files(pv.CODE_FILES)
     assert {p.relative_to(root).as_posix() for p in files(pv.CODE_FILES) - grouped} == \
-        {"driver/m2/dv_bench.m2", "driver/m2/rm_bench.m2", "driver/m2/solver_template.m2"}
+        {"driver/m2/dv_bench.m2", "driver/m2/rm_bench.m2", "driver/m2/solver_template.m2",
+         "driver/m2/problem_template.m2"}
     import pytest
     with pytest.raises(ValueError, match="belongs to no code group"):
         pv.code_group("xyz_job")

@@ -1,0 +1,58 @@
+-- problem_template.m2: export the elimination template of any minimal problem of Tables 1-2
+-- (minimalProblem, eliminationTemplate of DistortionVarieties) as JSON, for driver/solvers.
+--
+--   M2 --script driver/m2/problem_template.m2 SPEC.json OUT.json
+--
+-- SPEC: {"descriptor": "E+flambda", "seed": 1, "prime": 30011, "action": null, "degree": null,
+-- "strategy": "RankProfile"}.  The template's structure (which monomial multiplies which
+-- generator, the columns E | R | B, the standard monomials B, the action variable) is computed
+-- for random data over ZZ/prime; the on-line solver fills it with the coefficients of the
+-- generators over QQ (exported as [numerator, denominator, exponents of m]) in the chart
+-- m = g_1 n_1 + ... + g_s n_s + n_(s+1) of the null space of the data matrix, whose rows (one
+-- polynomial in (u1, v1, u2, v2) per coordinate of m) are exported too.
+needsPackage "JSON";
+repoRoot = realpath(currentFileDirectory | "../..") | "/";
+needsPackage("DistortionVarieties", FileName => repoRoot | "DistortionVarieties.m2");
+
+spec = fromJSON get scriptCommandLine#1;
+outFile = scriptCommandLine#2;
+opt = (key, default) -> if spec#?key and spec#key =!= nil then spec#key else default;
+desc = spec#"descriptor";
+seed = opt("seed", 1);
+p = opt("prime", 30011);
+t0 = cpuTime();
+P = minimalProblem desc;
+T = eliminationTemplate(P, RandomSeed => seed, CoefficientRing => ZZ/p, ActionVariable => opt("action", null),
+    Degree => opt("degree", null), Strategy => opt("strategy", "RankProfile"));
+expo = m -> first exponents m;
+terms' = f -> apply(terms f, t -> (c := leadCoefficient t; {numerator c, denominator c, expo leadMonomial t}));
+result = new HashTable from {
+    "descriptor" => P#"descriptor", "model" => P#"model",
+    "left" => P#"left", "right" => P#"right", "parameters" => P#"parameters",
+    "points" => P#"points", "degree" => P#"degree",
+    -- coordinate k of m is lambda^e x_(i+1)(j+1): [i, j, e]
+    "coordinates" => apply(P#"coordinates", c -> {c#0, c#1, toList c#2}),
+    "data_rows" => apply(P#"rows", terms'),
+    "generators" => apply(T#"generators", terms'),
+    "degrees" => T#"degrees",
+    "basis" => apply(T#"basis", expo),
+    "action" => T#"action",
+    "R" => apply(T#"R", expo),
+    "E" => apply(T#"E", expo),
+    "rows" => apply(T#"rows", r -> {r#0, expo r#1}),
+    "shape" => toList T#"shape",
+    "rank_E" => T#"rankE",
+    "full_rows" => T#"fullRows",
+    "monomials" => T#"monomials",
+    "expansion" => T#"expansion",
+    "provenance" => new HashTable from {
+        "command" => "python3 -m driver template --problem " | P#"descriptor"
+            | concatenate apply({("--strategy", "strategy", "RankProfile"), ("--action", "action", null),
+                ("--degree", "degree", null), ("--seed", "seed", 1), ("--prime", "prime", 30011)},
+                q -> (v := opt(q#1, q#2); if v === q#2 then "" else " " | q#0 | " " | toString v))
+            | " (M2 --script driver/m2/problem_template.m2 SPEC OUT)",
+        "m2_version" => version#"VERSION", "seed" => seed, "prime" => p,
+        "strategy" => opt("strategy", "RankProfile"),
+        "date" => replace("\n", "", get "!date -u '+%Y-%m-%d %H:%M UTC'"),
+        "ms" => round(1000 * (cpuTime() - t0))}};
+outFile << toJSON(result, Indent => 1) << endl << close;

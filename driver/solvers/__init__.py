@@ -1,0 +1,208 @@
+"""Minimal solvers for the problems of Distortion Varieties, Tables 1-2, from exported templates.
+
+    >>> from driver.solvers import load_solver
+    >>> s = load_solver("E+flambda")
+    >>> s.points, s.degree
+    (7, 19)
+    >>> sols = s.solve(x1, x2)        # (7, 2) arrays, or (B, 7, 2) for a batch
+
+``x1`` are the left image points and ``x2`` the right ones, as in the descriptor "left + X +
+right": a camera whose side carries f has K = diag(f, f, 1); an observed point x_d of a camera
+with distortion λ stands for the undistorted (x_d, 1 + λ|x_d|^2); and x̃1^T F x̃2 = 0.  Each
+solution is a dict with ``"F"`` (3 x 3, unit Frobenius norm), the unknowns by name (``"lam"`` for
+one distortion, one-sided or shared; ``"lam1"`` / ``"lam2"`` left / right; ``"f"``) and
+``"residual"``; only real solutions are returned unless ``return_complex=True``.
+
+Every problem has the strategy ``"template"`` (the template of ``eliminationTemplate`` in
+DistortionVarieties, exported to ``driver/data/templates/``, run by the numpy runtime
+:mod:`driver.solvers.numeric`); f+E+λ has also ``"paper"`` (Section 5's 103 x 126 template with
+its compiled kernel, :func:`driver.minimal.solve_f_e_lambda`), its default until the general
+one measures better.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from . import numeric
+from .recover import focal_length, split, unknown_name
+from .template import TEMPLATES, ProblemTemplate, TemplateError, load_template, template_path
+
+__all__ = ["DESCRIPTORS", "Solver", "SolverInputError", "TemplateError", "load_solver", "normalize"]
+
+#: the thirteen minimal problems of Tables 1 and 2, as DistortionVarieties spells them
+DESCRIPTORS = ("F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+lambda", "lambda+E+lambda", "E+flambda",
+               "f+E+lambda", "lambdaf+E+flambda", "lambda1+E+lambda2", "f+E+flambda", "lambda+E+flambda",
+               "lambda1f+E+flambda2", "lambda1+E+flambda2")
+STRATEGIES = ("template", "paper")
+
+
+class SolverInputError(ValueError):
+    """Bad input to a solver: an unknown problem or strategy, or image points of the wrong shape."""
+
+
+def normalize(descriptor: str) -> str:
+    """The package's spelling of a descriptor: λ -> lambda, subscripts -> digits, no spaces."""
+    if not isinstance(descriptor, str):
+        raise SolverInputError(f"expected a descriptor string such as 'E+flambda', got {descriptor!r}")
+    t = descriptor.replace(" ", "").replace("λ", "lambda").replace("₁", "1").replace("₂", "2")
+    return t
+
+
+#: residuals (the largest |generator| at the normalized point, per unit coefficient) above this
+#: mark a root as not converged; an unrefined root counts as unconverged above UNREFINED_TOL
+RESIDUAL_TOL = 1e-8
+UNREFINED_TOL = 1e-4
+#: a root is refined when |Im g| <= NEAR_REAL (1 + |g|) for each g (see driver.minimal)
+NEAR_REAL = 1e-2
+#: affine charts tried in turn on instances with an unconverged root: the null-space basis as the
+#: SVD gives it, then rotated by fixed random orthogonal matrices (part of the solver)
+N_CHARTS = 4
+
+
+@lru_cache(maxsize=16)
+def _charts(size: int) -> tuple[np.ndarray | None, ...]:
+    rng = np.random.default_rng(20161 + size)
+    return (None,) + tuple(np.linalg.qr(rng.normal(size=(size, size)))[0] for _ in range(N_CHARTS - 1))
+
+
+@dataclass
+class Solver:
+    """A minimal solver: ``points`` correspondences, ``degree`` complex solutions, ``unknowns``."""
+    descriptor: str
+    strategy: str
+    template: ProblemTemplate
+    unknowns: tuple[str, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        focal = ("f",) if self.template.model in ("G", "G'", "G''") else ()
+        self.unknowns = tuple(unknown_name(p) for p in self.template.parameters) + focal
+
+    @property
+    def points(self) -> int:
+        return self.template.points
+
+    @property
+    def degree(self) -> int:
+        return self.template.degree
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (103, 126) if self.strategy == "paper" else self.template.shape
+
+    def __repr__(self) -> str:
+        return (f"Solver({self.descriptor!r}: {self.points} points, {self.degree} solutions, "
+                f"template {self.shape[0]} x {self.shape[1]}, strategy {self.strategy!r})")
+
+    def _check(self, x1: Any, x2: Any) -> tuple[np.ndarray, np.ndarray, bool]:
+        x1, x2 = np.asarray(x1, dtype=float), np.asarray(x2, dtype=float)
+        k = self.points
+        if x1.shape != x2.shape:
+            raise SolverInputError(f"{self.descriptor}: x1 and x2 must have the same shape, got {x1.shape} and {x2.shape}")
+        if x1.ndim not in (2, 3) or x1.shape[-1] != 2 or x1.shape[-2] != k:
+            raise SolverInputError(f"{self.descriptor}: expected arrays of shape ({k}, 2) or (B, {k}, 2), got {x1.shape}")
+        if not (np.all(np.isfinite(x1)) and np.all(np.isfinite(x2))):
+            raise SolverInputError(f"{self.descriptor}: the image points contain NaN or infinite values")
+        single = x1.ndim == 2
+        return (x1[None], x2[None], True) if single else (x1, x2, False)
+
+    def solve(self, x1: Any, x2: Any, return_complex: bool = False,
+              imag_tol: float = 1e-8) -> list[dict[str, Any]] | list[list[dict[str, Any]]]:
+        """The solutions of one instance ((k, 2) arrays: a list of dicts) or of a batch ((B, k, 2):
+        a list per instance).  A degenerate instance gives an empty list (see :meth:`solve_batch`)."""
+        a, b, single = self._check(x1, x2)
+        sols = self.solve_batch(a, b, return_complex=return_complex, imag_tol=imag_tol)["solutions"]
+        return sols[0] if single else sols
+
+    def solve_batch(self, x1: Any, x2: Any, return_complex: bool = False, imag_tol: float = 1e-8,
+                    charts: int = N_CHARTS) -> dict[str, Any]:
+        """Like :meth:`solve` for (B, k, 2) arrays, with per-instance ``failed``, ``reason`` and
+        ``unstable`` (some root still unconverged after ``charts`` charts)."""
+        x1, x2, _ = self._check(x1, x2)
+        if not 1 <= charts <= N_CHARTS:
+            raise SolverInputError(f"charts must be between 1 and {N_CHARTS}, got {charts}")
+        if self.strategy == "paper":
+            return self._paper(x1, x2, return_complex, imag_tol, charts)
+        tpl = self.template
+        nb, size = x1.shape[0], len(tpl.basis)
+        C = numeric.data_matrix(tpl, x1, x2)
+        sv = np.linalg.svd(C, compute_uv=False)
+        degenerate = sv[:, -1] <= 1e-10 * sv[:, 0]
+        N0 = numeric.null_space(C)
+        m = np.full((nb, size, tpl.n), np.nan, dtype=complex)
+        res = np.full((nb, size), np.inf)
+        refined = np.zeros((nb, size), dtype=bool)
+        conv = lambda r, f: np.where(f, r <= RESIDUAL_TOL, r <= UNREFINED_TOL)  # noqa: E731
+        todo = np.flatnonzero(~degenerate)
+        for chart in _charts(tpl.s + 1)[:charts]:
+            if todo.size == 0:
+                break
+            N = N0[todo] if chart is None else N0[todo] @ chart
+            m2, r2, f2 = numeric.solve_chart(tpl, N, NEAR_REAL, refine_all=return_complex)
+            better = np.sum(conv(r2, f2), axis=1) > np.sum(conv(res[todo], refined[todo]), axis=1)
+            t = todo[better]
+            m[t], res[t], refined[t] = m2[better], r2[better], f2[better]
+            todo = todo[~np.all(conv(res[todo], refined[todo]), axis=1)]
+        singular = ~degenerate & ~np.any(np.isfinite(res), axis=1)
+        reason = ["degenerate data" if d else "singular elimination template" if s else None
+                  for d, s in zip(degenerate, singular)]
+        sols = self._solutions(m, res, refined, return_complex, imag_tol)
+        unstable = ~degenerate & ~singular & ~np.all(conv(res, refined), axis=1)
+        return {"solutions": sols, "failed": degenerate | singular, "reason": reason, "unstable": unstable}
+
+    def _solutions(self, m: np.ndarray, res: np.ndarray, refined: np.ndarray, return_complex: bool,
+                   imag_tol: float) -> list[list[dict[str, Any]]]:
+        tpl = self.template
+        finite = np.all(np.isfinite(m), axis=-1) & refined
+        m = np.where(finite[..., None], m, 1.0)
+        m = m / np.linalg.norm(m, axis=-1, keepdims=True)
+        phase = np.take_along_axis(m, np.argmax(np.abs(m), axis=-1)[..., None], axis=-1)
+        m = m * (np.abs(phase) / phase)                    # a real solution becomes real
+        real = finite & (np.max(np.abs(m.imag), axis=-1) < imag_tol)
+        X, lam = split(tpl, m)
+        X = X / np.linalg.norm(X, axis=(-2, -1), keepdims=True)
+        f = focal_length(tpl.model, X.real)
+        names = [unknown_name(p) for p in tpl.parameters]
+        out: list[list[dict[str, Any]]] = [[] for _ in range(m.shape[0])]
+        for b, k in zip(*np.nonzero(finite & (real | return_complex))):
+            r = bool(real[b, k])
+            sol: dict[str, Any] = {"F": X[b, k].real if r else X[b, k]}
+            for q, nm in enumerate(names):
+                sol[nm] = float(lam[b, k, q].real) if r else complex(lam[b, k, q])
+            if "f" in self.unknowns:
+                sol["f"] = float(f[b, k]) if r else np.nan
+            sol.update(real=r, residual=float(res[b, k]))
+            out[b].append(sol)
+        return out
+
+    def _paper(self, x1: np.ndarray, x2: np.ndarray, return_complex: bool, imag_tol: float,
+               charts: int) -> dict[str, Any]:
+        from ..minimal import solve_batch
+        r = solve_batch(x1, x2, return_complex=return_complex, imag_tol=imag_tol, charts=charts)
+        return {k: r[k] for k in ("solutions", "failed", "reason", "unstable")}
+
+
+def load_solver(descriptor: str, strategy: str | None = None, template: str | None = None) -> Solver:
+    """The solver of one of :data:`DESCRIPTORS` (λ may be written λ).  ``strategy``: "template"
+    (the default; for f+E+λ the default is "paper"), or "paper" (f+E+λ only).  ``template``:
+    another template file of the same problem."""
+    d = normalize(descriptor)
+    if d not in DESCRIPTORS:
+        raise SolverInputError(f"unknown minimal problem {descriptor!r}; expected one of {', '.join(DESCRIPTORS)}")
+    strategy = strategy or ("paper" if d == "f+E+lambda" else "template")
+    if strategy not in STRATEGIES:
+        raise SolverInputError(f"unknown strategy {strategy!r}; expected one of {', '.join(STRATEGIES)}")
+    if strategy == "paper" and d != "f+E+lambda":
+        raise SolverInputError(f"strategy 'paper' exists for f+E+lambda only (Section 5), not {d}")
+    path = template or str(template_path(d))
+    try:
+        tpl = load_template(str(path))
+    except TemplateError as exc:
+        raise SolverInputError(f"{d}: {exc}") from exc
+    if tpl.descriptor != d:
+        raise SolverInputError(f"{path}: a template of {tpl.descriptor}, not of {d}")
+    return Solver(d, strategy, tpl)

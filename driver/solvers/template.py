@@ -1,0 +1,160 @@
+"""A minimal problem's elimination template as data, for any problem of DV Tables 1-2.
+
+The JSON files in ``driver/data/templates/`` are written by ``python3 -m driver template
+--problem DESC`` (M2: ``minimalProblem`` and ``eliminationTemplate`` of DistortionVarieties,
+through ``driver/m2/problem_template.m2``).  A problem lives in the coordinates m of its
+distortion variety X_[u] (coordinate k is λ^e x_ij); a correspondence gives one linear equation
+c·m = 0 whose coefficients are polynomials in (u1, v1) (the right image point) and (u2, v2) (the
+left one); k = ``points`` correspondences leave the null space m = g_1 n_1 + ... + g_s n_s +
+n_(s+1), and the generators of X_[u] in g have ``degree`` solutions.  The template's columns
+are the monomials E | R | B in g_1..g_s, its rows (generator, multiplier).
+
+:class:`ProblemTemplate` holds that, plus the index tables the numeric code gathers and
+scatters through (built once per file, cached).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+TEMPLATES = Path(__file__).resolve().parent.parent / "data" / "templates"
+
+
+class TemplateError(ValueError):
+    """A template file is missing or does not describe a usable template."""
+
+
+def monomials(nvars: int, degree: int) -> list[tuple[int, ...]]:
+    """The monomials of ``degree`` in ``nvars`` variables (a fixed order: itertools.product's)."""
+    return [e for e in itertools.product(range(degree + 1), repeat=nvars) if sum(e) == degree]
+
+
+@dataclass(frozen=True, eq=False)  # hashed by identity (load_template caches it)
+class ProblemTemplate:
+    descriptor: str
+    model: str                                   # F, E, G, G', G''
+    left: tuple[str, ...]                        # the parameters of the left camera (rows of x)
+    right: tuple[str, ...]                       # and of the right one (columns)
+    parameters: tuple[str, ...]                  # in the order of the exponent vectors e
+    points: int
+    degree: int
+    coordinates: list[tuple[int, int, tuple[int, ...]]]   # coordinate k = λ^e x_(i+1, j+1)
+    shape: tuple[int, int]
+    n_e: int
+    n_r: int
+    basis: list[tuple[int, ...]]
+    action: int                                  # 1-based, as in M2
+    degrees: list[int]
+    provenance: dict
+    # the data matrix: monomials in (u1, v1, u2, v2) and their coefficients per coordinate
+    data_monomials: np.ndarray                   # (M, 4) exponents
+    data_coef: np.ndarray                        # (M, n)
+    # the generators' terms, by degree: degree -> (factors (T, d), coefficients (T,), generator of each term)
+    terms: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]
+    # template fill: (row, column, flat index into the generators' coefficients in g~)
+    fill_index: np.ndarray
+    action_rows: np.ndarray                      # per b in B: index in B of g_a b, or -1 - index in R
+    gamma_index: list[int]                       # positions of 1, g_1, ..., g_s in B
+
+    @property
+    def n(self) -> int:
+        return len(self.coordinates)
+
+    @property
+    def s(self) -> int:
+        return self.n - self.points - 1
+
+
+def template_path(descriptor: str) -> Path:
+    return TEMPLATES / (descriptor.replace("+", "_") + ".json")
+
+
+def _ratio(num: int, den: int) -> float:
+    return float(num) / float(den)
+
+
+@lru_cache(maxsize=32)
+def load_template(path: str) -> ProblemTemplate:
+    p = Path(path)
+    if not p.exists():
+        raise TemplateError(f"no template file {p} (python3 -m driver template --problem DESC writes it)")
+    try:
+        d = json.loads(p.read_text())
+        return _build(d)
+    except (KeyError, TypeError, IndexError, json.JSONDecodeError) as exc:
+        raise TemplateError(f"{p}: not a problem template ({type(exc).__name__}: {exc})") from exc
+
+
+def _build(d: dict) -> ProblemTemplate:
+    coords = [(int(i), int(j), tuple(int(x) for x in e)) for i, j, e in d["coordinates"]]
+    n, k = len(coords), int(d["points"])
+    s = n - k - 1
+    basis = [tuple(e) for e in d["basis"]]
+    R = [tuple(e) for e in d["R"]]
+    E = [tuple(e) for e in d["E"]]
+    columns = E + R + basis
+    if len(set(columns)) != len(columns) or any(len(c) != s for c in columns):
+        raise TemplateError(f"{d['descriptor']}: the template's columns are not distinct monomials in {s} variables")
+    col = {c: j for j, c in enumerate(columns)}
+    degrees = [int(x) for x in d["degrees"]]
+    if degrees != sorted(degrees):
+        raise TemplateError(f"{d['descriptor']}: the generators must be ordered by degree")
+    gens = d["generators"]
+    # the data matrix's polynomials in (u1, v1, u2, v2)
+    dmons = sorted({tuple(e) for row in d["data_rows"] for _, _, e in row})
+    where = {e: a for a, e in enumerate(dmons)}
+    dcoef = np.zeros((len(dmons), n))
+    for c, row in enumerate(d["data_rows"]):
+        for num, den, e in row:
+            dcoef[where[tuple(e)], c] += _ratio(num, den)
+    # the generators' terms grouped by degree; a term c m_a m_b ... as its factor list
+    terms: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    for deg in sorted(set(degrees)):
+        factors, coefs, owner = [], [], []
+        for g, (poly, dg) in enumerate(zip(gens, degrees)):
+            if dg != deg:
+                continue
+            for num, den, e in poly:
+                f = [j for j, x in enumerate(e) for _ in range(x)]
+                if len(f) != deg:
+                    raise TemplateError(f"{d['descriptor']}: generator {g} is not homogeneous of degree {deg}")
+                factors.append(f)
+                coefs.append(_ratio(num, den))
+                owner.append(g)
+        terms[deg] = (np.array(factors, dtype=np.int64), np.array(coefs), np.array(owner, dtype=np.int64))
+    # the generators' coefficients in g~ = (g_1..g_s, 1), flat: generator by generator, each over
+    # the monomials of its degree in s + 1 variables
+    gen_mons = [monomials(s + 1, dg) for dg in degrees]
+    offsets = np.cumsum([0] + [len(m) for m in gen_mons])
+    entries = []
+    for r, (i, mult) in enumerate(d["rows"]):
+        for t, e in enumerate(gen_mons[i]):
+            entries.append((r, col[tuple(a + b for a, b in zip(mult, e[:s]))], offsets[i] + t))
+    fill = np.array(entries, dtype=np.int64)
+    if len({(r, c) for r, c, _ in entries}) != len(entries):
+        raise TemplateError(f"{d['descriptor']}: the template fills a matrix entry twice")
+    a = int(d["action"]) - 1
+    action_rows = []
+    for b in basis:
+        gb = tuple(x + (1 if j == a else 0) for j, x in enumerate(b))
+        action_rows.append(basis.index(gb) if gb in basis else -1 - R.index(gb))
+    unit = [tuple(1 if j == i else 0 for j in range(s)) for i in range(s)]
+    if any(u not in basis for u in [tuple([0] * s)] + unit):
+        raise TemplateError(f"{d['descriptor']}: the standard monomials do not contain 1, g_1, ..., g_s")
+    gamma_index = [basis.index(tuple([0] * s))] + [basis.index(u) for u in unit]
+    shape = (len(d["rows"]), len(columns))
+    if shape[0] < len(E) + len(R):
+        raise TemplateError(f"{d['descriptor']}: the template has {shape[0]} rows, fewer than |E| + |R| = "
+                            f"{len(E) + len(R)}")
+    return ProblemTemplate(
+        descriptor=d["descriptor"], model=d["model"], left=tuple(d["left"]), right=tuple(d["right"]),
+        parameters=tuple(d["parameters"]), points=k, degree=int(d["degree"]), coordinates=coords,
+        shape=shape, n_e=len(E), n_r=len(R), basis=basis, action=a + 1, degrees=degrees,
+        provenance=d.get("provenance", {}), data_monomials=np.array(dmons, dtype=np.int64), data_coef=dcoef,
+        terms=terms, fill_index=fill, action_rows=np.array(action_rows), gamma_index=gamma_index)

@@ -1,0 +1,164 @@
+"""The minimal solvers of driver.solvers: the contract, the truth found on seeded scenes, the
+recovery of f, and each documented error."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from driver.minimal import focal_from_F
+from driver.solvers import DESCRIPTORS, SolverInputError, load_solver
+from driver.solvers.recover import focal_length
+from driver.solvers.scenes import errors, problem_scenes
+from driver.solvers.template import TEMPLATES, template_path
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER = {r["key"]: r["cells"] for t in ("dv-table1.json", "dv-table2.json")
+         for r in json.loads((ROOT / "tables" / "paper" / t).read_text())["rows"]}
+AVAILABLE = [d for d in DESCRIPTORS if template_path(d).exists()]
+#: the quick ones, solved on more scenes
+QUICK = ["F+lambda", "E+lambda", "E+flambda", "f+E+lambda", "lambda+F+lambda"]
+
+
+def test_every_template_is_exported_for_the_quick_problems():
+    assert set(QUICK) <= set(AVAILABLE)
+
+
+@pytest.mark.parametrize("desc", AVAILABLE)
+def test_points_and_degree_are_those_of_the_paper(desc):
+    s = load_solver(desc, strategy="template")
+    assert (s.points, s.degree) == (PAPER[desc]["dim_Xu"], PAPER[desc]["deg_Xu"])
+
+
+@pytest.mark.parametrize("desc", QUICK)
+def test_the_true_solution_is_found_on_seeded_scenes(desc):
+    s = load_solver(desc, strategy="template")
+    x1, x2, truth = problem_scenes(s.template, 40, seed=7)
+    out = s.solve_batch(x1, x2)
+    found = 0
+    for b in range(40):
+        e = errors(out["solutions"][b], {k: v[b] for k, v in truth.items()})
+        found += e is not None and max(e.values()) < 1e-6
+    assert found >= 39
+    assert not out["failed"].any()
+    for sols in out["solutions"]:            # real solutions, F of unit norm, on the epipolar constraint
+        assert len(sols) <= s.degree and len(sols) % 2 == s.degree % 2
+        for sol in sols:
+            assert set(sol) == {"F", *s.unknowns, "real", "residual"}
+            assert np.isclose(np.linalg.norm(sol["F"]), 1.0)
+
+
+def test_the_epipolar_constraint_holds_with_the_contract_conventions():
+    s = load_solver("lambda1+F+lambda2", strategy="template") if "lambda1+F+lambda2" in AVAILABLE \
+        else load_solver("E+flambda")
+    x1, x2, truth = problem_scenes(s.template, 3, seed=3)
+    for b, sols in enumerate(s.solve(x1, x2)):
+        for sol in sols:
+            def lift(x, lam):
+                return np.column_stack([x, 1 + lam * np.sum(x * x, axis=1)])
+            l1 = sol.get("lam1", sol.get("lam", 0.0)) if s.template.left else 0.0
+            l2 = sol.get("lam2", sol.get("lam", 0.0)) if s.template.right else 0.0
+            a, c = lift(x1[b], l1), lift(x2[b], l2)
+            r = np.einsum("ki,ij,kj->k", a, sol["F"], c) / np.linalg.norm(a, axis=1) / np.linalg.norm(c, axis=1)
+            assert np.max(np.abs(r)) < 1e-9
+
+
+def test_single_instances_and_batches():
+    s = load_solver("F+lambda")
+    x1, x2, truth = problem_scenes(s.template, 2, seed=1)
+    one = s.solve(x1[0], x2[0])
+    both = s.solve(x1, x2)
+    assert isinstance(one, list) and isinstance(both[0], list) and len(both) == 2
+    assert np.allclose(sorted(sol["lam"] for sol in one), sorted(sol["lam"] for sol in both[0]), rtol=1e-9)
+    again = s.solve(x1, x2)                  # deterministic
+    assert all(np.array_equal(a["F"], b["F"]) for a, b in zip(again[1], both[1]))
+
+
+def test_the_paper_strategy_of_f_e_lambda_agrees_with_the_general_template():
+    paper, general = load_solver("f+E+λ"), load_solver("f+E+lambda", strategy="template")
+    assert paper.strategy == "paper" and paper.shape == (103, 126) and general.shape == (103, 126)
+    x1, x2, truth = problem_scenes(general.template, 10, seed=5)
+    a, b = paper.solve(x1, x2), general.solve(x1, x2)
+    for sa, sb in zip(a, b):
+        la, lb = sorted(s["lam"] for s in sa), sorted(s["lam"] for s in sb)
+        assert len(la) == len(lb) and np.allclose(la, lb, atol=1e-7)
+        assert set(sa[0]) >= {"F", "lam", "f"}
+
+
+def test_focal_length_of_one_side_is_formula_27():
+    rng = np.random.default_rng(1)
+    F = rng.normal(size=(50, 3, 3))
+    u, sv, vt = np.linalg.svd(F)
+    E = u @ np.diag([1.0, 1.0, 0.0]) @ vt                       # essential
+    f = rng.uniform(0.5, 2.5, 50)
+    K = np.zeros((50, 3, 3))
+    K[:, 0, 0] = K[:, 1, 1] = 1 / f
+    K[:, 2, 2] = 1
+    Fl = K @ E                                                   # G'': f on the left
+    assert np.allclose(focal_length("G''", Fl), f) and np.allclose(focal_from_F(Fl), f)
+    assert np.allclose(focal_length("G'", E @ K), f)             # G': on the right
+    assert np.allclose(focal_length("G", K @ E @ K), f, rtol=1e-6)  # G: the same f on both
+    assert np.all(np.isnan(focal_length("E", E)))
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: load_solver("E+mu"), "unknown minimal problem"),
+    (lambda: load_solver(7), "descriptor string"),
+    (lambda: load_solver("E+lambda", strategy="fast"), "unknown strategy"),
+    (lambda: load_solver("E+lambda", strategy="paper"), "f\\+E\\+lambda only"),
+    (lambda: load_solver("E+lambda", template="/nonexistent.json"), "no template file"),
+    (lambda: load_solver("E+lambda", template=str(template_path("F+lambda"))), "a template of F\\+lambda"),
+    (lambda: load_solver("F+lambda").solve(np.zeros((7, 2)), np.zeros((7, 2))), "shape \\(8, 2\\)"),
+    (lambda: load_solver("F+lambda").solve(np.zeros((8, 2)), np.zeros((2, 8, 2))), "the same shape"),
+    (lambda: load_solver("F+lambda").solve(np.full((8, 2), np.nan), np.zeros((8, 2))), "NaN"),
+    (lambda: load_solver("F+lambda").solve_batch(np.ones((1, 8, 2)), np.ones((1, 8, 2)), charts=9), "charts"),
+])
+def test_errors_name_the_problem(call, message):
+    with pytest.raises(SolverInputError, match=message):
+        call()
+
+
+def test_a_bad_template_file_is_refused(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"descriptor": "E+lambda"}')
+    with pytest.raises(SolverInputError, match="not a problem template"):
+        load_solver("E+lambda", template=str(bad))
+
+
+def test_degenerate_data_give_no_solution_and_a_reason():
+    s = load_solver("F+lambda")
+    x = np.zeros((1, 8, 2))
+    out = s.solve_batch(x, x)
+    assert out["solutions"] == [[]] and out["failed"].tolist() == [True] and out["reason"] == ["degenerate data"]
+
+
+def test_templates_carry_their_provenance():
+    for d in AVAILABLE:
+        data = json.loads(template_path(d).read_text())
+        assert data["provenance"]["command"].startswith("python3 -m driver template --problem")
+        assert data["descriptor"] == d and data["shape"][0] == len(data["E"]) + len(data["R"])
+    assert TEMPLATES.is_dir()
+
+
+def test_the_template_command_regenerates_a_committed_template(tmp_path, capsys):
+    from driver.cli import main
+    out = tmp_path / "F_lambda.json"
+    assert main(["template", "--problem", "F+λ", "--out", str(out)]) == 0
+    assert "template 27 x 35" in capsys.readouterr().out
+    new, old = json.loads(out.read_text()), json.loads(template_path("F+lambda").read_text())
+    for key in ("basis", "E", "R", "rows", "generators", "data_rows", "coordinates", "shape", "action"):
+        assert new[key] == old[key], key
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["template", "--problem", "F+mu"], "unknown minimal problem"),
+    (["template", "--problem", "F+lambda", "--action", "9"], "ActionVariable an integer from 1 to 3"),
+])
+def test_the_template_command_names_bad_input(argv, message, tmp_path, capsys):
+    from driver.cli import main
+    assert main(argv + ["--out", str(tmp_path / "t.json")]) == 1
+    err = capsys.readouterr().err
+    assert message in err and "back trace" not in err and not (tmp_path / "t.json").exists()
