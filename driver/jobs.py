@@ -52,6 +52,11 @@ def _fel(spec: dict[str, Any]) -> Any:
     return run_fel_job(spec)
 
 
+def _mp(spec: dict[str, Any]) -> Any:
+    from .mpjobs import run_mp_job
+    return run_mp_job(spec)
+
+
 def _interp(spec: dict[str, Any]) -> Any:
     from .interpjobs import run_interp_job
     return run_interp_job(spec)
@@ -79,6 +84,7 @@ KINDS: dict[str, Kind] = {k.name: k for k in [
     Kind("dv_tropical_degree", {"descriptor": str, "seed": int}, "dv_jobs.m2", batchable=False),
     Kind("dv_theorem44", {"seed": int}, "dv_jobs.m2", batchable=False),
     Kind("fel", {"scenario": str, "seed": int, "count": int}, batchable=False, python=_fel, optional=None),
+    Kind("mp", {"problem": str, "seed": int, "count": int}, batchable=False, python=_mp, optional=("strategy",)),
     Kind("rm_interp", {"model": str, "n": int, "seed": int, "field": int, "max_total": int}, batchable=False,
          python=_interp),
     Kind("rm_class", {"n": int, "seed": int, "field": int, "degree": list}, batchable=False, python=_class),
@@ -132,6 +138,9 @@ def validate(spec: Any) -> dict[str, Any]:
     if kind == "fel":  # its scene model and options, before a worker gets it
         from .feljobs import check_fel_spec
         check_fel_spec(spec)
+    if kind == "mp":
+        from .mpjobs import check_mp_spec
+        check_mp_spec(spec)
     check_spec(spec)
     return spec
 

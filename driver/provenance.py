@@ -32,7 +32,9 @@ CODE_FILES = ["AlgebraicVision.m2", "DistortionVarieties.m2", "DistortionVarieti
               # the numpy jobs: solver, its template, scenes
               "driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
               "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
-              "driver/interp.py", "driver/rigidsamples.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json"]
+              "driver/interp.py", "driver/rigidsamples.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json",
+              # the minimal solvers of Tables 1-2 and their templates
+              "driver/solvers/*.py", "driver/data/templates/*.json", "driver/mpjobs.py"]
 
 #: the files a job's result depends on, by its kind's group (the kind's name up to the first "_":
 #: "rm_class" is in "rm").  Each group is a part of CODE_FILES; a job's result is recorded with its
@@ -47,6 +49,10 @@ CODE_GROUPS: dict[str, list[str]] = {
            "driver/modp.py", "driver/interpjobs.py"],
     "fel": ["driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
             "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py", "driver/data/*.json"],
+    # the minimal solvers of DV Tables 1-2 (driver/solvers), whose f+E+λ "paper" strategy is fel's solver
+    "mp": ["driver/solvers/*.py", "driver/data/templates/*.json", "driver/mpjobs.py", "driver/scenes.py",
+           "driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
+           "driver/fel_kernel.c", "driver/data/*.json"],
     "probe": ["driver/m2/probe.m2"],
 }
 

@@ -39,11 +39,13 @@ def test_unknown_paper_is_an_error():
 
 
 def test_sweeps_of_a_paper(tmp_path, capsys):
-    """DV has two sweeps (its algebra and the f+E+lambda solver experiments), RM one; asking for
+    """DV has three sweeps (its algebra, the f+E+lambda solver experiments, the minimal solvers of
+    Tables 1-2), RM one; asking for
     a sweep a paper does not have, or for the old paper name fel, is a clear error."""
     from driver.errors import DriverError
     from driver.papers import paper_sweeps
-    assert [s.name for s in paper_sweeps("dv")] == ["dv", "fel"]
+    assert [s.name for s in paper_sweeps("dv")] == ["dv", "fel", "mp"]
+    assert [s.name for s in paper_sweeps("dv", "minimal")] == ["mp"]
     assert [s.name for s in paper_sweeps("dv", "solver")] == ["fel"] and [s.name for s in paper_sweeps("rm")] == ["rm"]
     with pytest.raises(DriverError, match="DV's solver sweep: use --paper dv --sweep solver"):
         paper_sweeps("fel")

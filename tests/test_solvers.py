@@ -139,7 +139,7 @@ def test_templates_carry_their_provenance():
     for d in AVAILABLE:
         data = json.loads(template_path(d).read_text())
         assert data["provenance"]["command"].startswith("python3 -m driver template --problem")
-        assert data["descriptor"] == d and data["shape"][0] == len(data["E"]) + len(data["R"])
+        assert data["descriptor"] == d and data["shape"][0] >= len(data["E"]) + len(data["R"])
     assert TEMPLATES.is_dir()
 
 
@@ -162,3 +162,51 @@ def test_the_template_command_names_bad_input(argv, message, tmp_path, capsys):
     assert main(argv + ["--out", str(tmp_path / "t.json")]) == 1
     err = capsys.readouterr().err
     assert message in err and "back trace" not in err and not (tmp_path / "t.json").exists()
+
+
+def test_an_mp_job_counts_what_it_solved_and_reproduces_its_seed():
+    from driver.mpjobs import run_mp_job
+    spec = {"kind": "mp", "problem": "F+lambda", "seed": 3, "count": 30}
+    a, b = run_mp_job(spec), run_mp_job(spec)
+    for key in ("missed", "failed", "real_roots", "log10_err", "shape", "degree", "points"):
+        assert a[key] == b[key], key
+    assert a["shape"] == [27, 35] and (a["points"], a["degree"]) == (8, 8)
+    assert sum(a["real_roots"].values()) == 30 and a["missed"] <= 1
+    assert set(a["log10_err"]) == {"F", "lam"} and sum(a["log10_err"]["lam"].values()) == 30
+    assert a["us_per_instance"] > 0 and a["us_floor"] > 0
+
+
+@pytest.mark.parametrize("spec, message", [
+    ({"kind": "mp", "problem": "F+mu", "seed": 1, "count": 3}, "unknown minimal problem"),
+    ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 0}, "count must be positive"),
+    ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 3, "strategy": "x"}, "unknown strategy"),
+    ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 3, "scenes": 3}, "unknown field"),
+    ({"kind": "mp", "problem": "F+lambda", "seed": "1", "count": 3}, "must be int"),
+])
+def test_bad_mp_specs_are_refused(spec, message):
+    from driver.errors import DriverError
+    from driver.jobs import validate
+    with pytest.raises(DriverError, match=message):
+        validate(spec)
+
+
+def test_the_minimal_sweep_writes_its_table(tmp_path):
+    from driver.reproduce import reproduce
+    out = tmp_path / "out"
+    reproduce("dv", "quick", out, 600.0, "test", part="minimal", store_path=tmp_path / "s.sqlite",
+              progress=False, only=("problem=F+lambda",), log=lambda *a: None)
+    text = (out / "dv-minimal-solvers.md").read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| F+lambda | template"))
+    assert "| 8 ✓ | 8 ✓ | 27 × 35, \\|B\\| 8 | 7 × 15 |" in row
+    assert "| E+lambda | template |" in text and "not computed" in text     # selected out: not computed
+    assert "**F+lambda/template** (1000 scenes)" in text
+
+
+def test_a_redundant_template_is_solved_by_least_squares():
+    s = load_solver("lambda+E+lambda")
+    assert s.shape[0] > s.template.n_e + s.template.n_r          # kept redundant (Strategy None)
+    x1, x2, truth = problem_scenes(s.template, 4, seed=2)
+    out = s.solve_batch(x1, x2)
+    for b in range(4):
+        e = errors(out["solutions"][b], {k: v[b] for k, v in truth.items()})
+        assert e is not None and max(e.values()) < 1e-6

@@ -3,8 +3,8 @@
 A paper (``dv``, ``rm``) has one or more sweeps; a :class:`Sweep` says which jobs a profile
 runs, how their results assemble into the layout that ``tables/paper/*.json`` refers to, which
 command recomputes a cell, and which extra sections its report pages get.  DV has two sweeps:
-its algebra (``dv``, Macaulay2) and the f+E+lambda solver experiments of Section 5 (``fel``,
-numpy).  The store labels a sweep's jobs ``<sweep>-<profile>``.
+its algebra (``dv``, Macaulay2), the f+E+lambda solver experiments of Section 5 (``fel``,
+numpy) and the minimal solvers of every problem of Tables 1-2 (``mp``, numpy).  The store labels a sweep's jobs ``<sweep>-<profile>``.
 """
 
 from __future__ import annotations
@@ -39,12 +39,13 @@ class Sweep:
 def _sweeps() -> dict[str, tuple[Sweep, ...]]:
     from .dv import DV_SWEEP
     from .fel import FEL_SWEEP
+    from .mp import MP_SWEEP
     from .rm import RM_SWEEP
-    return {"dv": (DV_SWEEP, FEL_SWEEP), "rm": (RM_SWEEP,)}
+    return {"dv": (DV_SWEEP, FEL_SWEEP, MP_SWEEP), "rm": (RM_SWEEP,)}
 
 
 PAPER_NAMES = ("dv", "rm")
-SWEEP_PARTS = ("algebra", "solver")
+SWEEP_PARTS = ("algebra", "solver", "minimal")
 
 
 def paper_sweeps(paper: str, part: str | None = None) -> tuple[Sweep, ...]:

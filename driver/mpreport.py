@@ -1,0 +1,110 @@
+"""The report of the minimal-solver sweep: tables/reproduced/dv-minimal-solvers.md."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from .paperdata import PAPER_DIR
+
+LITERATURE = PAPER_DIR.parent / "literature" / "dv-minimal-templates.json"
+REPORT = "dv-minimal-solvers"
+
+
+def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """The jobs of one solver summed: counts, histograms, the median of each log10 error (bins of
+    0.1: the bin where half the instances are reached; 99 stands for no real solution) and the
+    median over jobs of the µs per instance and of its ratio to the floor."""
+    n = sum(r["count"] for r in results)
+    first = results[0]
+    out: dict[str, Any] = {k: first[k] for k in ("problem", "strategy", "shape", "basis", "points", "degree")}
+    out.update(n=n, jobs=len(results), missed=sum(r["missed"] for r in results),
+               failed=sum(r["failed"] for r in results), unstable=sum(r["unstable"] for r in results))
+    real: dict[int, int] = {}
+    for r in results:
+        for k, c in r["real_roots"].items():
+            real[int(k)] = real.get(int(k), 0) + c
+    out["real_roots"] = dict(sorted(real.items()))
+    med = {}
+    for key in first["log10_err"]:
+        hist: dict[float, int] = {}
+        for r in results:
+            for b, c in r["log10_err"][key].items():
+                hist[float(b)] = hist.get(float(b), 0) + c
+        seen = 0
+        for b in sorted(hist):
+            seen += hist[b]
+            if 2 * seen >= n:
+                med[key] = b
+                break
+    out["median_log10_err"] = med
+    us = sorted(r["us_per_instance"] for r in results)
+    ratios = sorted(r["us_per_instance"] / r["us_floor"] for r in results)
+    out["us_per_instance"] = us[len(us) // 2]
+    out["ratio_to_floor"] = ratios[len(ratios) // 2]
+    out["us_floor"] = sorted(r["us_floor"] for r in results)[len(results) // 2]
+    return out
+
+
+def _size(t: list[int] | None) -> str:
+    return "none found" if not t else f"{t[0]} × {t[1]}"
+
+
+def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any]) -> Path:
+    from .solvers import DESCRIPTORS
+    lit = json.loads(LITERATURE.read_text())["rows"]
+    paper = {r["key"]: r["cells"] for t in ("dv-table1.json", "dv-table2.json")
+             for r in json.loads((PAPER_DIR / t).read_text())["rows"]}
+    rows = {key: aggregate(v) for key, v in computed.get("solvers", {}).items() if v}
+    from .papers.mp import solver_rows
+    wanted = {f"{p}/{st}" for p, st in solver_rows()}
+    lines = [f"# Minimal solvers of Distortion Varieties, Tables 1–2", "",
+             "Written by `make reproduce-tables` (`avdriver reproduce --paper dv --sweep minimal`): every "
+             "minimal problem of Tables 1–2 solved by `driver.solvers` on noise-free random scenes "
+             "(`driver/solvers/scenes.py`: Section 5.2's geometry; f uniform in [0.5, 2.5] on the sides that "
+             "carry it, each λ uniform in [−0.7, 0] — our choice for the problems other than f+E+λ). "
+             "Points and solutions are those of the exported template, computed by M2, checked against "
+             "Tables 1–2 (✓). Templates: ours (rows × columns, |B| = size of the action matrix) against the "
+             "smallest public one we know of (`tables/literature/`, not from the paper). Time: µs per "
+             "instance of the whole solver (retries in other charts, recovery), on one core, and its ratio "
+             "to the numpy floor of the same template size measured in turns in the same job (a batched LU "
+             "solve of the square block with |R| right-hand sides plus the |B| × |B| eig). Errors: median "
+             "log10 relative error at the real solution nearest the truth (bins of 0.1). Missed: no real "
+             "solution within 1e-6 of F and every unknown.", "",
+             f"Profile {prov['profile']}, commit `{prov['git_commit']}`, {prov['date']}; jobs: kind mp.", "",
+             "| problem | strategy | points | solutions | template | public | µs / instance | floor µs | ratio "
+             "| log10 err F | log10 err unknowns | missed | unstable | scenes |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    order = [f"f+E+lambda/paper"] + [f"{d}/template" for d in DESCRIPTORS]
+    for key in order:
+        problem, strategy = key.split("/")
+        ref = paper.get(problem, {})
+        if key not in rows:
+            if key in wanted:
+                lines.append(f"| {problem} | {strategy} | | | not computed | {_size(lit[problem]['template'])} "
+                             "| | | | | | | | |")
+            elif strategy == "template":
+                lines.append(f"| {problem} | — | {ref.get('dim_Xu', '')} | {ref.get('deg_Xu', '')} (paper) | "
+                             f"no template yet | {_size(lit[problem]['template'])} | | | | | | | | |")
+            continue
+        r = rows[key]
+        ok = lambda ours, theirs: f"{ours} ✓" if ours == theirs else f"{ours} ✗ (paper {theirs})"  # noqa: E731
+        unknowns = ", ".join(f"{k} {v:g}" for k, v in r["median_log10_err"].items() if k != "F")
+        lines.append(
+            f"| {problem} | {strategy} | {ok(r['points'], ref.get('dim_Xu'))} | {ok(r['degree'], ref.get('deg_Xu'))} "
+            f"| {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {_size(lit[problem]['template'])} "
+            f"| {r['us_per_instance']:.0f} | {r['us_floor']:.0f} | {r['ratio_to_floor']:.2f} "
+            f"| {r['median_log10_err']['F']:g} | {unknowns} | {100 * r['missed'] / r['n']:.2f}% "
+            f"| {100 * r['unstable'] / r['n']:.2f}% | {r['n']} |")
+    lines += ["", "## Real solutions", "",
+              "Share of the scenes with each number of real solutions (%).", ""]
+    for key in order:
+        if key in rows:
+            r = rows[key]
+            hist = ", ".join(f"{k}: {100 * c / r['n']:.1f}" for k, c in r["real_roots"].items())
+            lines.append(f"- **{key}** ({r['n']} scenes): {hist}")
+    lines.append("")
+    path = out_dir / f"{REPORT}.md"
+    path.write_text("\n".join(lines))
+    return path

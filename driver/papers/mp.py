@@ -1,0 +1,57 @@
+"""Distortion Varieties, its minimal-solver sweep: every minimal problem of Tables 1-2 solved by
+driver.solvers on random noise-free scenes (kind mp, driver/mpjobs.py), one row per problem in
+tables/reproduced/dv-minimal-solvers.md (driver/mpreport.py).  The points and solutions are
+compared with Tables 1-2 there; the template sizes with the public ones of
+tables/literature/dv-minimal-templates.json."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from ..profiles import get_profile
+from . import ResultOf, Spec, Sweep
+
+#: per profile: jobs of ``count`` scenes per problem (the issue's 10 000 scenes in the full profile)
+MP_SPECS: dict[str, dict[str, int]] = {
+    "quick": {"jobs": 1, "count": 1000},
+    "full": {"jobs": 10, "count": 1000},
+}
+
+
+def solver_rows() -> list[tuple[str, str]]:
+    """(problem, strategy) of every solver with a template: all thirteen problems by the general
+    template runtime, and f+E+λ also by the paper's solver."""
+    from ..solvers import DESCRIPTORS
+    from ..solvers.template import template_path
+    rows = [(d, "template") for d in DESCRIPTORS if template_path(d).exists()]
+    return [("f+E+lambda", "paper")] + rows
+
+
+def mp_jobs(profile: str) -> list[Spec]:
+    cfg = MP_SPECS[get_profile(profile).name]
+    return [{"kind": "mp", "problem": d, "strategy": st, "seed": seed, "count": cfg["count"]}
+            for d, st in solver_rows() for seed in range(1, cfg["jobs"] + 1)]
+
+
+def assemble_mp(specs: list[Spec], result_of: ResultOf) -> tuple[dict[str, Any], list[int]]:
+    """Per "problem/strategy" the list of its jobs' results."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    seeds: set[int] = set()
+    for spec in specs:
+        rec = result_of(spec)
+        if rec is None:
+            continue
+        out.setdefault(f"{spec['problem']}/{spec['strategy']}", []).append(rec.result)
+        seeds.add(spec["seed"])
+    return {"solvers": out}, sorted(seeds)
+
+
+def mp_sections(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any], specs: list[Spec],
+                result_of: ResultOf) -> None:
+    from ..mpreport import write_mp_report
+    write_mp_report(out_dir, computed, prov)
+
+
+MP_SWEEP = Sweep("mp", "dv", "minimal", (), mp_jobs, assemble_mp, "driver/mpjobs.py", needs_m2=False,
+                 sections=mp_sections)
