@@ -130,9 +130,8 @@ class Solver:
         tpl = self.template
         nb, size = x1.shape[0], len(tpl.basis)
         C = numeric.data_matrix(tpl, x1, x2)
-        sv = np.linalg.svd(C, compute_uv=False)
+        N0, sv = numeric.null_space(C)
         degenerate = sv[:, -1] <= 1e-10 * sv[:, 0]
-        N0 = numeric.null_space(C)
         m = np.full((nb, size, tpl.n), np.nan, dtype=complex)
         res = np.full((nb, size), np.inf)
         refined = np.zeros((nb, size), dtype=bool)

@@ -32,10 +32,11 @@ def data_matrix(tpl: ProblemTemplate, x1: np.ndarray, x2: np.ndarray) -> np.ndar
     return mons @ tpl.data_coef
 
 
-def null_space(C: np.ndarray) -> np.ndarray:
-    """(B, n, n - k): an orthonormal basis n_1..n_(s+1) of the null space of each C (B, k, n)."""
-    _, _, vt = np.linalg.svd(C)
-    return np.swapaxes(vt[:, C.shape[1]:, :], 1, 2)
+def null_space(C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(B, n, n - k): an orthonormal basis n_1..n_(s+1) of the null space of each C (B, k, n), and
+    the singular values of C (B, k)."""
+    _, sv, vt = np.linalg.svd(C)
+    return np.swapaxes(vt[:, C.shape[1]:, :], 1, 2), sv
 
 
 @lru_cache(maxsize=64)
