@@ -1084,6 +1084,8 @@ Key
   [eliminationTemplate, ActionVariable]
   [eliminationTemplate, Degree]
   [eliminationTemplate, Strategy]
+  [eliminationTemplate, Multipliers]
+  Multipliers
 Headline
   an elimination template of a minimal problem, by expansion and greedy row removal
 Usage
@@ -1101,6 +1103,10 @@ Inputs
   Strategy => String
     {\tt "RankProfile"} (the first row basis of $[A_E | A_R]$, rows by multiplier degree),
     {\tt "Greedy"} (rows removed while the template still works) or {\tt "None"}
+  Multipliers => String
+    {\tt "Full"} (every monomial up to the expansion degree times every generator) or
+    {\tt "Lift"} (the monomials of the quotients that express each $r - NF(r)$, $r \in R$, in
+    the generators, as division by a Gröbner basis gives them)
 Outputs
   :EliminationTemplate
 Description
@@ -1112,6 +1118,9 @@ Description
     matrix: by default the first row basis of $[A_E | A_R]$ with the rows ordered by the degree of
     their multiplier (any row basis $S$ has rank $A_E(S) \ge$ rank $[A_E | A_R](S) - |R|$ = rank
     $A_E$), or the greedy removal of Section 5 (the same shapes for F+lambda, E+lambda, f+E+lambda).
+    With {\tt Multipliers => "Lift"} the rows start from what the reduction of $R$ needs
+    (Larsson et al. 2017, before their syzygy reduction): as small or smaller, and much faster to
+    make for the large problems, which the full expansion's rank tests make slow.
     Of the E columns only a column basis of $A_E$ is kept (a row combination that kills it kills
     the columns that depend on it, for generic data), so that $[A_E | A_R]$ is square and
     invertible.  For f+E+lambda the defaults give
@@ -1122,6 +1131,7 @@ Description
     T = eliminationTemplate(minimalProblem "F+lambda", Strategy => "None")
     T' = eliminationTemplate minimalProblem "F+lambda"
     T'' = eliminationTemplate(minimalProblem "F+lambda", Strategy => "Greedy")
+    eliminationTemplate(minimalProblem "F+lambda", Multipliers => "Lift")
 SeeAlso
   EliminationTemplate
   minimalProblem

@@ -93,11 +93,13 @@ net EliminationTemplate := T -> net(T#"descriptor" | ": template " | toString T#
 templateMatrix = (F, rows, cols) -> transpose last coefficients(matrix{apply(rows, r -> r#1 * F#(r#0))}, Monomials => cols)
 
 eliminationTemplate = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/30011, ActionVariable => null,
-    Degree => null, Strategy => "RankProfile"})
+    Degree => null, Strategy => "RankProfile", Multipliers => "Full"})
 eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
     fn := "eliminationTemplate";
     if not member(o.Strategy, {"RankProfile", "Greedy", "None"}) then
         error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"RankProfile\", \"Greedy\" or \"None\"");
+    if not member(o.Multipliers, {"Full", "Lift"}) then
+        error(fn | ": unknown Multipliers " | toString o.Multipliers | "; expected \"Full\" or \"Lift\"");
     inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing);
     -- the generators by degree, in the order of mingens over QQ within a degree (so that an
     -- exported template names the generators over QQ whatever the prime)
@@ -131,7 +133,21 @@ eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
     D0 := max(degs | apply(R, m -> first degree m));
     Ds := if o.Degree =!= null then {o.Degree} else toList(D0 .. D0 + 6);
     found := null;
-    for D in Ds do (
+    if o.Multipliers == "Lift" then (
+        -- the rows that express each r - NF(r), r in R, in the generators (the quotients of the
+        -- division by them, //): every multiplier that occurs (Larsson et al. 2017's start)
+        Fm := matrix{F};
+        Q := matrix{apply(R, r -> r - r % J)} // Fm;
+        lrows := select(unique flatten apply(#F, i -> flatten apply(numcols Q, j ->
+            apply(flatten entries monomials Q_(i, j), mu -> (i, mu)))), r -> r#1 != 0);
+        lmons := rsort unique flatten apply(lrows, r -> flatten entries monomials(r#1 * F#(r#0)));
+        lE0 := select(lmons, m -> not Bset#?m and not member(m, R));
+        lA := templateMatrix(F, lrows, lE0 | R | B);
+        lnE := #lE0;
+        lreduces := ks -> (As := lA^ks; rank As_(toList(0 ..< lnE + nR)) == rank As_(toList(0 ..< lnE)) + nR);
+        if not lreduces toList(0 ..< #lrows) then error(fn | ": the lifted rows do not reduce R to B");
+        found = (max apply(lrows, r -> first degree(r#1 * F#(r#0))), (lmons, lE0, lrows, lA, toList(0 ..< lnE), lreduces)))
+    else for D in Ds do (
         t := attempt D;
         if (t#5) toList(0 ..< #(t#2)) then (found = (D, t); break));
     if found === null then error(fn | ": no expansion up to total degree " | toString last Ds | " reduces R to B");

@@ -376,5 +376,10 @@ assert(T#"shape" == (103, 126) and #T#"basis" == 23 and T#"action" == 4 and T#"e
 assert((eliminationTemplate(minimalProblem "F+lambda", Strategy => "Greedy"))#"shape" == (27, 35));
 assert(try (eliminationTemplate(minimalProblem "F+lambda", ActionVariable => 7); false) else true);
 assert(try (eliminationTemplate(minimalProblem "F+lambda", Strategy => "Fast"); false) else true);
+-- rows from the lifts of r - NF(r): smaller, still square and invertible over E | R
+T = eliminationTemplate(minimalProblem "F+lambda", Multipliers => "Lift");
+A = T#"template"; nE = #T#"E"; nR = #T#"R";
+assert(T#"shape" == (26, 34) and numrows A == nE + nR and rank A_(toList(0 ..< nE + nR)) == nE + nR);
+assert(try (eliminationTemplate(minimalProblem "F+lambda", Multipliers => "Some"); false) else true);
 ///
 

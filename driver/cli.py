@@ -187,7 +187,7 @@ def _problem_template(args: argparse.Namespace) -> int:
     if d not in DESCRIPTORS:
         raise DriverError(f"unknown minimal problem {args.problem!r}; expected one of {', '.join(DESCRIPTORS)}")
     spec = {"descriptor": d, "seed": args.seed, "prime": args.prime, "action": args.action,
-            "degree": args.degree, "strategy": args.strategy}
+            "degree": args.degree, "strategy": args.strategy, "multipliers": args.multipliers}
     out = run_script("problem_template.m2", spec, timeout=args.timeout)
     target = Path(args.out) if args.out else template_path(d)
     target.parent.mkdir(parents=True, exist_ok=True)
@@ -261,6 +261,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--degree", type=int, default=None, help="with --problem: the expansion degree (default: the smallest that works)")
     t.add_argument("--strategy", choices=["RankProfile", "Greedy", "None"], default="RankProfile",
                    help="with --problem: how rows are removed (default RankProfile)")
+    t.add_argument("--multipliers", choices=["Full", "Lift"], default="Full",
+                   help="with --problem: the rows to start from: every multiple up to the expansion degree (Full, "
+                        "the default) or those that express R in the generators (Lift)")
     t.add_argument("--out", default=None, help="output file (default: driver/data/f_e_lambda_template.json, or "
                                                "driver/data/templates/DESC.json with --problem)")
     t.add_argument("--timeout", type=seconds, default=600.0)

@@ -79,7 +79,7 @@ def test_single_instances_and_batches():
 
 def test_the_paper_strategy_of_f_e_lambda_agrees_with_the_general_template():
     paper, general = load_solver("f+E+λ"), load_solver("f+E+lambda", strategy="template")
-    assert paper.strategy == "paper" and paper.shape == (103, 126) and general.shape == (103, 126)
+    assert paper.strategy == "paper" and paper.shape == (103, 126) and general.shape == (97, 120)
     x1, x2, truth = problem_scenes(general.template, 10, seed=5)
     a, b = paper.solve(x1, x2), general.solve(x1, x2)
     for sa, sb in zip(a, b):
@@ -146,9 +146,12 @@ def test_templates_carry_their_provenance():
 def test_the_template_command_regenerates_a_committed_template(tmp_path, capsys):
     from driver.cli import main
     out = tmp_path / "F_lambda.json"
-    assert main(["template", "--problem", "F+λ", "--out", str(out)]) == 0
-    assert "template 27 x 35" in capsys.readouterr().out
-    new, old = json.loads(out.read_text()), json.loads(template_path("F+lambda").read_text())
+    old = json.loads(template_path("F+lambda").read_text())
+    assert main(["template", "--problem", "F+λ", "--out", str(out),
+                 "--multipliers", old["provenance"]["multipliers"], "--strategy", old["provenance"]["strategy"]]) == 0
+    assert "template 26 x 34" in capsys.readouterr().out
+    new = json.loads(out.read_text())
+    assert new["provenance"]["command"] == old["provenance"]["command"]
     for key in ("basis", "E", "R", "rows", "generators", "data_rows", "coordinates", "shape", "action"):
         assert new[key] == old[key], key
 
@@ -170,7 +173,7 @@ def test_an_mp_job_counts_what_it_solved_and_reproduces_its_seed():
     a, b = run_mp_job(spec), run_mp_job(spec)
     for key in ("missed", "failed", "real_roots", "log10_err", "shape", "degree", "points"):
         assert a[key] == b[key], key
-    assert a["shape"] == [27, 35] and (a["points"], a["degree"]) == (8, 8)
+    assert a["shape"] == [26, 34] and (a["points"], a["degree"]) == (8, 8)
     assert sum(a["real_roots"].values()) == 30 and a["missed"] <= 1
     assert set(a["log10_err"]) == {"F", "lam"} and sum(a["log10_err"]["lam"].values()) == 30
     assert a["us_per_instance"] > 0 and a["us_floor"] > 0
@@ -197,7 +200,7 @@ def test_the_minimal_sweep_writes_its_table(tmp_path):
               progress=False, only=("problem=F+lambda",), log=lambda *a: None)
     text = (out / "dv-minimal-solvers.md").read_text()
     row = next(line for line in text.splitlines() if line.startswith("| F+lambda | template"))
-    assert "| 8 ✓ | 8 ✓ | 27 × 35, \\|B\\| 8 | 7 × 15 |" in row
+    assert "| 8 ✓ | 8 ✓ | 26 × 34, \\|B\\| 8 | 7 × 15 |" in row
     assert "| E+lambda | template |" in text and "not computed" in text     # selected out: not computed
     assert "**F+lambda/template** (1000 scenes)" in text
 

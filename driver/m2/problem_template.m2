@@ -4,7 +4,7 @@
 --   M2 --script driver/m2/problem_template.m2 SPEC.json OUT.json
 --
 -- SPEC: {"descriptor": "E+flambda", "seed": 1, "prime": 30011, "action": null, "degree": null,
--- "strategy": "RankProfile"}.  The template's structure (which monomial multiplies which
+-- "strategy": "RankProfile", "multipliers": "Full"}.  The template's structure (which monomial multiplies which
 -- generator, the columns E | R | B, the standard monomials B, the action variable) is computed
 -- for random data over ZZ/prime; the on-line solver fills it with the coefficients of the
 -- generators over QQ (exported as [numerator, denominator, exponents of m]) in the chart
@@ -23,7 +23,8 @@ p = opt("prime", 30011);
 t0 = cpuTime();
 P = minimalProblem desc;
 T = eliminationTemplate(P, RandomSeed => seed, CoefficientRing => ZZ/p, ActionVariable => opt("action", null),
-    Degree => opt("degree", null), Strategy => opt("strategy", "RankProfile"));
+    Degree => opt("degree", null), Strategy => opt("strategy", "RankProfile"),
+    Multipliers => opt("multipliers", "Full"));
 expo = m -> first exponents m;
 terms' = f -> apply(terms f, t -> (c := leadCoefficient t; {numerator c, denominator c, expo leadMonomial t}));
 result = new HashTable from {
@@ -47,12 +48,13 @@ result = new HashTable from {
     "expansion" => T#"expansion",
     "provenance" => new HashTable from {
         "command" => "python3 -m driver template --problem " | P#"descriptor"
-            | concatenate apply({("--strategy", "strategy", "RankProfile"), ("--action", "action", null),
+            | concatenate apply({("--strategy", "strategy", "RankProfile"), ("--multipliers", "multipliers", "Full"),
+                ("--action", "action", null),
                 ("--degree", "degree", null), ("--seed", "seed", 1), ("--prime", "prime", 30011)},
                 q -> (v := opt(q#1, q#2); if v === q#2 then "" else " " | q#0 | " " | toString v))
             | " (M2 --script driver/m2/problem_template.m2 SPEC OUT)",
         "m2_version" => version#"VERSION", "seed" => seed, "prime" => p,
-        "strategy" => opt("strategy", "RankProfile"),
+        "strategy" => opt("strategy", "RankProfile"), "multipliers" => opt("multipliers", "Full"),
         "date" => replace("\n", "", get "!date -u '+%Y-%m-%d %H:%M UTC'"),
         "ms" => round(1000 * (cpuTime() - t0))}};
 outFile << toJSON(result, Indent => 1) << endl << close;
