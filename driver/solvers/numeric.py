@@ -124,8 +124,8 @@ def normal_forms(tpl: ProblemTemplate, A: np.ndarray) -> np.ndarray:
 
     A square block over E | R: A_ER (E, R)^T + A_B B = 0, so the normal forms are the last |R|
     rows of -A_ER^-1 A_B, i.e. -W^T A_B with A_ER^T W = (0; I_R) (one LU).  More rows than
-    |E| + |R| (a redundant template): the rows Y orthogonal to the columns of A_E (complete QR of
-    A_E) leave Y A_R R + Y A_B B = 0, solved for R by least squares."""
+    |E| + |R| (a redundant template): the rows Y orthogonal to the columns of A_E leave
+    Y A_R R + Y A_B B = 0, solved for R by least squares, read off the triangular factor of A's QR."""
     nb = A.shape[0]
     ne, nr = tpl.n_e, tpl.n_r
     if A.shape[1] == ne + nr:
@@ -133,10 +133,10 @@ def normal_forms(tpl: ProblemTemplate, A: np.ndarray) -> np.ndarray:
         unit[ne:] = np.eye(nr)
         W = np.linalg.solve(np.swapaxes(A[:, :, :ne + nr], 1, 2), np.broadcast_to(unit, (nb,) + unit.shape))
         return -(np.swapaxes(W, 1, 2) @ A[:, :, ne + nr:])
-    Q, _ = np.linalg.qr(A[:, :, :ne], mode="complete")
-    Y = np.swapaxes(Q[:, :, ne:], 1, 2)                                   # (B, rows - |E|, rows)
-    Q2, R2 = np.linalg.qr(Y @ A[:, :, ne:ne + nr])
-    return -np.linalg.solve(R2, np.swapaxes(Q2, 1, 2) @ (Y @ A[:, :, ne + nr:]))
+    # the triangular factor of A = Q [R11 R12 R13; 0 R22 R23; 0 0 R33] (columns E | R | B): the
+    # least-squares solution of Y A_R R = -Y A_B B, Y the rows orthogonal to A_E, is -R22^-1 R23
+    Rf = np.linalg.qr(A, mode="r")
+    return -np.linalg.solve(Rf[:, ne:ne + nr, ne:ne + nr], Rf[:, ne:ne + nr, ne + nr:])
 
 
 def eigen_stage(tpl: ProblemTemplate, N: np.ndarray) -> np.ndarray:
