@@ -21,7 +21,7 @@ from .errors import DriverError
 
 #: the true solution counts as found when F and every unknown are within this relative error
 RELATIVE_TOL = 1e-6
-OPTIONAL_FIELDS = ("strategy", "timeout")
+OPTIONAL_FIELDS = ("strategy", "template", "timeout")
 #: instances per timed block: solver and floor alternate block by block
 BLOCK = 100
 
@@ -38,6 +38,20 @@ def check_mp_spec(spec: dict[str, Any]) -> None:
         raise DriverError(f"mp job: unknown strategy {spec['strategy']!r}; expected one of {', '.join(STRATEGIES)}")
     if spec["count"] < 1:
         raise DriverError(f"mp job: count must be positive, got {spec['count']}")
+    if "template" in spec and spec.get("strategy", "template") != "template":
+        raise DriverError("mp job: a template hash goes with strategy 'template' only")
+    if "template" in spec and spec["template"] != template_hash(spec["problem"]):
+        raise DriverError(f"mp job: the template of {spec['problem']} is not the one the spec names "
+                          f"({spec['template']!r}; the file now has {template_hash(spec['problem'])!r})")
+
+
+def template_hash(problem: str) -> str | None:
+    """The content hash of a problem's exported template (None when there is none): the input a
+    template solver's result depends on besides the code (provenance's group "mp")."""
+    import hashlib
+    from .solvers.template import template_path
+    path = template_path(problem)
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:16] if path.exists() else None
 
 
 def floor_runner(shape: tuple[int, int], nr: int, nb: int, chunk: int, count: int):

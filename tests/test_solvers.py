@@ -186,12 +186,25 @@ def test_an_mp_job_counts_what_it_solved_and_reproduces_its_seed():
     ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 3, "strategy": "x"}, "unknown strategy"),
     ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 3, "scenes": 3}, "unknown field"),
     ({"kind": "mp", "problem": "F+lambda", "seed": "1", "count": 3}, "must be int"),
+    ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 3, "template": "0123"}, "not the one the spec names"),
+    ({"kind": "mp", "problem": "f+E+lambda", "seed": 1, "count": 3, "strategy": "paper", "template": "0123"},
+     "strategy 'template' only"),
 ])
 def test_bad_mp_specs_are_refused(spec, message):
     from driver.errors import DriverError
     from driver.jobs import validate
     with pytest.raises(DriverError, match=message):
         validate(spec)
+
+
+def test_a_template_solvers_jobs_name_their_template():
+    from driver.mpjobs import template_hash
+    from driver.papers.mp import mp_jobs
+    jobs = mp_jobs("quick")
+    f = next(j for j in jobs if j["problem"] == "F+lambda")
+    assert f["template"] == template_hash("F+lambda") and len(f["template"]) == 16
+    assert "template" not in next(j for j in jobs if j["strategy"] == "paper")
+    assert [j["seed"] for j in mp_jobs("full")][:len(jobs)] == [1] * len(jobs)   # seed by seed
 
 
 def test_the_minimal_sweep_writes_its_table(tmp_path):

@@ -29,9 +29,14 @@ def solver_rows() -> list[tuple[str, str]]:
 
 
 def mp_jobs(profile: str) -> list[Spec]:
+    """Seed by seed (an interrupted sweep leaves every solver with about as many scenes); a
+    template solver's spec names its template by content hash, so that a new or changed template
+    makes new jobs of its own problem only."""
+    from ..mpjobs import template_hash
     cfg = MP_SPECS[get_profile(profile).name]
-    return [{"kind": "mp", "problem": d, "strategy": st, "seed": seed, "count": cfg["count"]}
-            for d, st in solver_rows() for seed in range(1, cfg["jobs"] + 1)]
+    return [{"kind": "mp", "problem": d, "strategy": st, "seed": seed, "count": cfg["count"],
+             **({"template": template_hash(d)} if st == "template" else {})}
+            for seed in range(1, cfg["jobs"] + 1) for d, st in solver_rows()]
 
 
 def assemble_mp(specs: list[Spec], result_of: ResultOf) -> tuple[dict[str, Any], list[int]]:
