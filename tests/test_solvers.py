@@ -227,3 +227,22 @@ def test_a_redundant_template_is_solved_by_least_squares():
     for b in range(4):
         e = errors(out["solutions"][b], {k: v[b] for k, v in truth.items()})
         assert e is not None and max(e.values()) < 1e-6
+
+
+@pytest.mark.parametrize("desc", [d for d in AVAILABLE if d not in QUICK])
+def test_every_other_solver_recovers_seeded_scenes(desc):
+    s = load_solver(desc, strategy="template")
+    x1, x2, truth = problem_scenes(s.template, 3, seed=4)
+    out = s.solve_batch(x1, x2)
+    for b in range(3):
+        e = errors(out["solutions"][b], {k: v[b] for k, v in truth.items()})
+        assert e is not None and max(e.values()) < 1e-6, (b, e)
+
+
+def test_repeated_points_are_a_flagged_instance_not_a_crash():
+    s = load_solver("E+flambda")
+    x1, x2, _ = problem_scenes(s.template, 2, seed=1)
+    x1[0, 1], x2[0, 1] = x1[0, 0], x2[0, 0]          # the first instance repeats a point
+    out = s.solve_batch(x1, x2)
+    assert out["failed"].tolist() == [True, False] and out["reason"][0] == "degenerate data"
+    assert out["solutions"][0] == [] and out["solutions"][1]
