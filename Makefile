@@ -59,6 +59,7 @@ bench: deps
 	$(PYTHON) -m driver bench --paper rm
 	$(PYTHON) -m driver bench --paper driver
 	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver bench --paper solver
+	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver bench --paper minimal
 	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m driver bench --paper interp
 	$(PYTHON) -m driver bench --paper tropical --timeout 1800
 

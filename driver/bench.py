@@ -23,10 +23,13 @@ def bench(paper: str, repeats: int = 3, timeout: float = 3600.0, log=print) -> d
         return bench_solver(log)
     if paper == "interp":
         return bench_interp(timeout, log)
+    if paper == "minimal":
+        return bench_minimal(log)
     if paper == "tropical":
         return bench_tropical(timeout, log)
     if paper not in SCRIPTS:
-        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}, driver, solver, interp or tropical")
+        raise DriverError(f"unknown paper {paper!r}; expected one of {', '.join(SCRIPTS)}, driver, solver, minimal, "
+                          "interp or tropical")
     if repeats < 1:
         raise DriverError("--repeats must be at least 1")
     if paper == "rm":
@@ -250,6 +253,27 @@ def bench_solver(log=print, batch: int = 2000, seed: int = 1, sweep_scenes: int 
         f"{res['scenes_per_second_2_cores']:.0f} scenes/s, so 500,000 scenes take "
         f"{500000 / res['scenes_per_second_2_cores'] / 60:.1f} min ({stats.failed} failed)")
     return res
+
+
+def bench_minimal(log=print, budget: float = 3e6) -> dict:
+    """The minimal solvers of Tables 1-2 (driver.solvers): µs per instance of each against the numpy
+    floor of its template size (a batched LU of the square block with |R| right-hand sides and
+    the |B| x |B| eig), timed in turns on blocks of the same instances (an mp job: seed 1000,
+    about ``budget`` / (rows x columns) scenes, between 20 and 500).  Run with one BLAS thread."""
+    from .mpjobs import run_mp_job
+    from .papers.mp import solver_rows
+    from .solvers import load_solver
+    out = {}
+    log(f"[minimal] {'problem':22} {'strategy':9} {'template':>12} {'scenes':>6} {'µs':>9} {'floor µs':>9} {'ratio':>6}")
+    for d, st in solver_rows():
+        rows, cols = load_solver(d, strategy=st).shape
+        n = int(max(20, min(500, budget / (rows * cols))))
+        r = run_mp_job({"kind": "mp", "problem": d, "strategy": st, "seed": 1000, "count": n})
+        ratio = r["us_per_instance"] / r["us_floor"]
+        out[f"{d}/{st}"] = {"us": r["us_per_instance"], "us_floor": r["us_floor"], "ratio": ratio, "scenes": n}
+        log(f"[minimal] {d:22} {st:9} {f'{rows} x {cols}':>12} {n:6d} {r['us_per_instance']:9.0f} "
+            f"{r['us_floor']:9.0f} {ratio:6.2f}")
+    return out
 
 
 def bench_interp(timeout: float = 3600.0, log=print, workers_total: int = 7) -> dict:

@@ -272,8 +272,10 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="time the packages' strategies against plain elimination",
                        description="Time each table row by the package's strategy and by plain "
                                    "elimination in the same run; print ratios.")
-    b.add_argument("--paper", choices=list(PAPER_NAMES) + ["driver", "solver", "interp", "tropical"], default="dv",
+    b.add_argument("--paper", choices=list(PAPER_NAMES) + ["driver", "solver", "minimal", "interp", "tropical"],
+                   default="dv",
                    help="dv, rm, driver (job overhead, batching, local pool vs Dask), solver (f+E+λ), "
+                        "minimal (every solver of Tables 1-2 against the numpy floor of its template), "
                         "interp (interpolation vs elimination, 1 vs 2 workers) or tropical (Table 4 with "
                         "and without symmetry)")
     b.add_argument("--repeats", type=int, default=3, help="repetitions per timing; the minimum is reported")
