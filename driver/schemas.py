@@ -110,6 +110,12 @@ FEL_RESULT = obj({"scenario": STR, "seed": INT, "count": INT, "backend": STR, "s
                   "unstable": INT, "no_close_root": INT, "log10_err_lam": COUNTS, "log10_err_f": COUNTS})
 FEL_AGGREGATE = obj({"n": INT, "jobs": INT, "real_roots": table_of(NUM), "positive_f": table_of(NUM)})
 
+# -- the minimal solvers of Tables 1-2 (driver/mpjobs.py) ------------------------------------------
+
+MP_RESULT = obj({"problem": STR, "strategy": STR, "seed": INT, "count": INT, "shape": INTS, "basis": INT,
+                 "points": INT, "degree": INT, "missed": INT, "failed": INT, "unstable": INT,
+                 "real_roots": COUNTS, "log10_err": table_of(COUNTS), "us_per_instance": NUM, "us_floor": NUM})
+
 RESULT_SCHEMAS: dict[str, Schema] = {
     "dv": obj({"seeds": INTS}, {**DV_TABLES, "examples": DV_EXAMPLES, "table3_printed_u33": table_of(
         obj({"u": {"type": "array"}, "deg_Xu": INT, "iterated": BOOL}))}),
@@ -123,6 +129,7 @@ RESULT_SCHEMAS: dict[str, Schema] = {
     "rm_class": RM_CLASS,
     "rm_classes": RM_CLASSES,
     "fel": FEL_RESULT,
+    "mp": MP_RESULT,
 }
 
 #: per sweep, the layout its assemble function builds (driver/papers/)
@@ -140,6 +147,8 @@ COMPUTED_SCHEMAS: dict[str, Schema] = {
     "fel": obj({}, {"noise_free": FEL_AGGREGATE, "noise": FEL_AGGREGATE, "sideways": FEL_AGGREGATE,
                     "readings": table_of(table_of(FEL_AGGREGATE)), "default_reading": STR,
                     "sideways_sweep": {"type": "array"}, "pixel_sweep": {"type": "array"}}),
+    # per "problem/strategy" its jobs' results (driver/papers/mp.py)
+    "mp": obj({"solvers": table_of({"type": "array", "items": MP_RESULT})}),
 }
 
 

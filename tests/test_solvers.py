@@ -178,6 +178,12 @@ def test_an_mp_job_counts_what_it_solved_and_reproduces_its_seed():
     assert sum(a["real_roots"].values()) == 30 and a["missed"] <= 1
     assert set(a["log10_err"]) == {"F", "lam"} and sum(a["log10_err"]["lam"].values()) == 30
     assert a["us_per_instance"] > 0 and a["us_floor"] > 0
+    from driver.schemas import COMPUTED_SCHEMAS, validate_result
+    validate_result("mp", a)
+    import jsonschema
+    jsonschema.validate({"solvers": {"F+lambda/template": [a]}}, COMPUTED_SCHEMAS["mp"])
+    with pytest.raises(jsonschema.ValidationError):
+        validate_result("mp", {k: v for k, v in a.items() if k != "missed"})
 
 
 @pytest.mark.parametrize("spec, message", [
