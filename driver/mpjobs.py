@@ -85,8 +85,7 @@ def run_mp_job(spec: dict[str, Any]) -> dict[str, Any]:
     x1, x2, truth = problem_scenes(tpl, count, spec["seed"])
     chunk = 32 if s.strategy == "paper" else numeric.chunk_size(tpl)
     shape = s.shape
-    nb = tpl.degree if s.strategy == "paper" else len(tpl.basis)
-    nr = shape[1] - nb - (95 if s.strategy == "paper" else tpl.n_e)
+    _, nr, nb = s.blocks
     floor = floor_runner(shape, nr, nb, chunk, min(BLOCK, count))
     solutions: list[list[dict[str, Any]]] = []
     failed = unstable = 0

@@ -81,6 +81,7 @@ def test_single_instances_and_batches():
 def test_the_paper_strategy_of_f_e_lambda_agrees_with_the_general_template():
     paper, general = load_solver("f+E+λ"), load_solver("f+E+lambda", strategy="template")
     assert paper.strategy == "paper" and paper.shape == (103, 126) and general.shape == (97, 120)
+    assert paper.blocks == (95, 8, 23) and general.blocks == (89, 8, 23)   # |E|, |R|, |B|
     x1, x2, truth = problem_scenes(general.template, 10, seed=5)
     a, b = paper.solve(x1, x2), general.solve(x1, x2)
     for sa, sb in zip(a, b):

@@ -28,6 +28,9 @@ from typing import Any
 
 import numpy as np
 
+# one convergence policy for every solver: Section 5's thresholds and charts (chosen and
+# explained in driver.minimal)
+from ..minimal import N_CHARTS, NEAR_REAL, RESIDUAL_TOL, UNREFINED_TOL
 from . import numeric
 from .recover import focal_length, split, unknown_name
 from .template import TEMPLATES, ProblemTemplate, TemplateError, load_template, template_path
@@ -53,15 +56,10 @@ def normalize(descriptor: str) -> str:
     return t
 
 
-#: residuals (the largest |generator| at the normalized point, per unit coefficient) above this
-#: mark a root as not converged; an unrefined root counts as unconverged above UNREFINED_TOL
-RESIDUAL_TOL = 1e-8
-UNREFINED_TOL = 1e-4
-#: a root is refined when |Im g| <= NEAR_REAL (1 + |g|) for each g (see driver.minimal)
-NEAR_REAL = 1e-2
-#: affine charts tried in turn on instances with an unconverged root: the null-space basis as the
-#: SVD gives it, then rotated by fixed random orthogonal matrices (part of the solver)
-N_CHARTS = 4
+@lru_cache(maxsize=1)
+def _paper_template() -> Any:
+    from ..feltemplate import load_template as load_paper_template
+    return load_paper_template()
 
 
 @lru_cache(maxsize=16)
@@ -91,8 +89,17 @@ class Solver:
         return self.template.degree
 
     @property
+    def blocks(self) -> tuple[int, int, int]:
+        """The template's column blocks |E|, |R|, |B| (eliminated, reduced, basis monomials)."""
+        t = _paper_template() if self.strategy == "paper" else self.template
+        return (t.n_e, t.n_r, len(t.basis))
+
+    @property
     def shape(self) -> tuple[int, int]:
-        return (103, 126) if self.strategy == "paper" else self.template.shape
+        if self.strategy == "paper":
+            e, r, b = self.blocks
+            return (e + r, e + r + b)
+        return self.template.shape
 
     def __repr__(self) -> str:
         return (f"Solver({self.descriptor!r}: {self.points} points, {self.degree} solutions, "
