@@ -39,7 +39,7 @@ $(STAMP): pyproject.toml
 test: deps
 	@status=0; \
 	$(PYTHON) tests/m2check.py || status=1; \
-	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m pytest -q -n 2 tests || status=1; \
+	OPENBLAS_NUM_THREADS=1 $(PYTHON) -m pytest -q -n 2 --durations=10 tests || status=1; \
 	exit $$status
 
 test-m2: deps

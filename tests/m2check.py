@@ -22,6 +22,8 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_PACKAGES = ["AlgebraicVision", "DistortionVarieties", "RigidMultiview"]
+#: the installs' relative lengths (every example runs): the longest starts first
+INSTALL_ORDER = {"RigidMultiview": 3, "DistortionVarieties": 2, "AlgebraicVision": 1}
 
 
 def m2() -> str:
@@ -82,9 +84,11 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         jobs = [(pkg, k) for pkg in args.packages for k in range(count_tests(pkg, tmp))]
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        # the installs first, the longest (RigidMultiview's examples) first of all: started last,
+        # they ran alone at the end while the other core idled
+        docs = {} if args.no_docs else {pool.submit(install_docs, pkg, 3 * args.timeout): pkg
+                                        for pkg in sorted(args.packages, key=lambda p: INSTALL_ORDER.get(p, 0), reverse=True)}
         futures = [pool.submit(run_test, pkg, k, args.timeout) for pkg, k in jobs]
-        if not args.no_docs:
-            docs = {pool.submit(install_docs, pkg, 3 * args.timeout): pkg for pkg in args.packages}
         results = [(f"{pkg} TEST #{k}", *rest) for pkg, k, *rest in (f.result() for f in futures)]
         if not args.no_docs:
             results += [(f"{pkg} installPackage with examples", *fut.result()) for fut, pkg in docs.items()]
