@@ -253,3 +253,59 @@ def test_repeated_points_are_a_flagged_instance_not_a_crash():
     out = s.solve_batch(x1, x2)
     assert out["failed"].tolist() == [True, False] and out["reason"][0] == "degenerate data"
     assert out["solutions"][0] == [] and out["solutions"][1]
+
+
+def _terms_at(tpl, m):
+    """Reference: every generator at m (..., n), term by term from the template's terms in m."""
+    out = []
+    for _, (factors, coef, owner) in tpl.terms.items():
+        vals = np.prod(m[..., factors], axis=-1) * coef
+        out.append(np.stack([vals[..., owner == o].sum(axis=-1) for o in np.unique(owner)], axis=-1))
+    return np.concatenate(out, axis=-1)
+
+
+@pytest.mark.parametrize("desc", ["E+flambda", "lambda+F+lambda"])
+def test_generator_polynomials_jacobian_and_residuals_agree_with_the_terms_in_m(desc):
+    from driver.solvers import numeric
+    tpl = load_solver(desc).template
+    rng = np.random.default_rng(3)
+    N = rng.normal(size=(2, tpl.n, tpl.s + 1))
+    g = rng.normal(size=(2, 5, tpl.s)) + 1j * rng.normal(size=(2, 5, tpl.s))
+    gt = np.concatenate([g, np.ones((2, 5, 1))], axis=-1)
+    m = np.swapaxes(N @ np.swapaxes(gt, 1, 2), 1, 2)
+    polys = numeric.generator_polynomials(tpl, N)
+    mons = numeric.monomial_values(gt, max(tpl.terms))
+    values = np.concatenate([mons[d] @ np.swapaxes(P, 1, 2) for d, P in zip(tpl.terms, polys)], axis=-1)
+    assert np.allclose(values, _terms_at(tpl, m), rtol=1e-12, atol=1e-12)
+    # the Jacobian in g against central differences of the terms in m
+    J = np.concatenate([(mons[d - 1] @ D).reshape(2, 5, -1, tpl.s)
+                        for d, D in zip(tpl.terms, numeric.jacobian_tables(tpl, polys))], axis=-2)
+    h = 1e-6
+    for k in range(tpl.s):
+        e = np.zeros(tpl.s + 1)
+        e[k] = h
+        fd = (_terms_at(tpl, np.swapaxes(N @ np.swapaxes(gt + e, 1, 2), 1, 2))
+              - _terms_at(tpl, np.swapaxes(N @ np.swapaxes(gt - e, 1, 2), 1, 2))) / (2 * h)
+        assert np.allclose(J[..., k], fd, rtol=1e-6, atol=1e-6)
+    # residuals: the largest |generator| at m / |m|, each per the sum of its |coefficients|
+    scale = np.concatenate([np.array([np.abs(c[o == u]).sum() for u in np.unique(o)])
+                            for _, (_, c, o) in tpl.terms.items()])
+    want = np.max(np.abs(_terms_at(tpl, m / np.linalg.norm(m, axis=-1, keepdims=True))) / scale, axis=-1)
+    assert np.allclose(numeric.residuals(tpl, N, polys, g), want, rtol=1e-10)
+
+
+def test_refinement_converges_quadratically_from_a_perturbed_root():
+    from driver.solvers import numeric
+    s = load_solver("E+flambda")
+    tpl = s.template
+    x1, x2, _ = problem_scenes(tpl, 4, 11)
+    N, _ = numeric.null_space(numeric.data_matrix(tpl, x1, x2))
+    polys = numeric.generator_polynomials(tpl, N)
+    gamma = numeric.eigen_stage(tpl, N, polys)
+    res0 = np.where(np.all(gamma.imag == 0, axis=-1), numeric.residuals(tpl, N, polys, gamma), np.inf)
+    best = np.argmin(res0, axis=1)                                     # the best real root of each
+    root = numeric.refine(tpl, polys, np.take_along_axis(gamma, best[:, None, None], axis=1), steps=3).real
+    start = root + 1e-5 * np.random.default_rng(0).normal(size=root.shape)
+    one, two = (numeric.refine(tpl, polys, start, steps=k) for k in (1, 2))
+    e0, e1, e2 = (np.max(np.abs(x - root)) for x in (start, one, two))
+    assert e1 < 1e-7 and e2 < 1e-11 and e2 < e1 < e0

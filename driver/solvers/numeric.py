@@ -1,10 +1,11 @@
 """The numpy runtime of any exported template (:mod:`driver.solvers.template`), batched.
 
 For a batch of instances in one affine chart: the data matrix and its null space (SVD), the
-generators' coefficients in g~ = (g_1..g_s, 1) expanded exactly (products of linear forms, one
-sparse multiplication per factor), the template filled from them, its square block E | R solved
-for the normal forms of R (batched LU), the action matrix of g_a on B, its eigenvectors, and
-Gauss-Newton steps on the generators at the near-real roots with the exact Jacobian.  The f+E+λ
+generators as polynomials in g~ = (g_1..g_s, 1), expanded exactly (products of linear forms, one
+gather per factor), the template filled from them, its square block E | R solved for the normal
+forms of R (batched LU), the action matrix of g_a on B, its eigenvectors, Gauss-Newton steps at
+the near-real roots and the residuals, both from the same polynomials in g~ (values and exact
+Jacobian), chunk by chunk.  The f+E+λ
 module ``driver.felnumpy`` is the same for one template, tuned; this one is general.
 """
 
@@ -13,7 +14,6 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-import scipy.sparse as sp
 
 from .template import ProblemTemplate, monomials
 
@@ -40,20 +40,26 @@ def null_space(C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @lru_cache(maxsize=64)
-def times_linear(nvars: int, k: int) -> sp.csr_matrix:
-    """The 0/1 matrix that maps (monomial i of degree k) x (variable j), flat i * nvars + j, to the
-    monomial of degree k + 1 that is their product (orders of :func:`monomials`)."""
-    lo, hi = monomials(nvars, k), monomials(nvars, k + 1)
-    index = {m: t for t, m in enumerate(hi)}
-    rows = np.arange(len(lo) * nvars)
-    cols = [index[tuple(a + (q == j) for q, a in enumerate(m))] for m in lo for j in range(nvars)]
-    return sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(lo) * nvars, len(hi)))
+def product_map(nvars: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """A polynomial P of degree k times a linear form L: coefficient t of the product is
+    sum_j P[t - e_j] L_j over the variables j of t.  For the monomials t of degree k + 1 (orders
+    of :func:`monomials`): those indices t - e_j into the monomials of degree k (padded with
+    the index of an extra zero coefficient) and the variables j, (M_(k+1), min(k + 1, nvars))."""
+    lo = {m: i for i, m in enumerate(monomials(nvars, k))}
+    hi = monomials(nvars, k + 1)
+    idx = np.full((len(hi), min(k + 1, nvars)), len(lo))
+    var = np.zeros_like(idx)
+    for t, m in enumerate(hi):
+        for q, j in enumerate(j for j in range(nvars) if m[j]):
+            idx[t, q], var[t, q] = lo[tuple(x - (i == j) for i, x in enumerate(m))], j
+    return idx, var
 
 
-def generator_coefficients(tpl: ProblemTemplate, N: np.ndarray) -> np.ndarray:
-    """The generators' coefficients in g~ for m = N g~ (B, n, s+1), flat as the template's fill
-    indexes them: each term c m_a m_b ... is the product of the linear forms N_a, N_b, ...,
-    expanded one factor at a time (exact, no interpolation)."""
+def generator_polynomials(tpl: ProblemTemplate, N: np.ndarray) -> list[np.ndarray]:
+    """The generators' coefficients in g~ for m = N g~ (B, n, s+1), per degree of the template's
+    terms: (B, G_d, M_d) over the monomials of degree d in g~ (:func:`monomials`' order).  Each
+    term c m_a m_b ... is the product of the linear forms N_a, N_b, ..., expanded one factor at a
+    time (exact, no interpolation)."""
     nb, _, v = N.shape
     out = []
     for deg, (factors, coef, owner) in tpl.terms.items():
@@ -61,61 +67,79 @@ def generator_coefficients(tpl: ProblemTemplate, N: np.ndarray) -> np.ndarray:
         poly = np.ones((nb, len(coef), 1))
         for q in range(deg):
             L = N[:, factors[:, q], :]                                       # (B, T, v)
-            prod = (poly[..., :, None] * L[..., None, :]).reshape(nb * len(coef), -1)
-            poly = np.asarray(prod @ times_linear(v, q)).reshape(nb, len(coef), -1)
-        per_gen = np.add.reduceat(poly * coef[None, :, None], starts, axis=1)   # (B, G_d, M_d)
-        out.append(per_gen.reshape(nb, -1))
-    return np.concatenate(out, axis=-1)
+            idx, var = product_map(v, q)
+            ext = np.concatenate([poly, np.zeros(poly.shape[:-1] + (1,))], axis=-1)
+            poly = ext[..., idx[:, 0]] * L[..., var[:, 0]]                  # (B, T, M_(q+1))
+            for k in range(1, idx.shape[1]):
+                poly += ext[..., idx[:, k]] * L[..., var[:, k]]
+        out.append(np.add.reduceat(poly * coef[None, :, None], starts, axis=1))   # (B, G_d, M_d)
+    return out
 
 
-def generator_values(tpl: ProblemTemplate, m: np.ndarray) -> np.ndarray:
-    """All generators at m (..., n): (..., G)."""
+@lru_cache(maxsize=64)
+def _monomial_build(v: int, degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """Each monomial of ``degree`` >= 1 in v variables as (a monomial of degree - 1) * (a variable):
+    their indices, so that the monomials at a point are built by one product each."""
+    lower = {m: t for t, m in enumerate(monomials(v, degree - 1))}
+    parent, var = [], []
+    for m in monomials(v, degree):
+        q = next(j for j, x in enumerate(m) if x)
+        parent.append(lower[tuple(x - (j == q) for j, x in enumerate(m))])
+        var.append(q)
+    return np.array(parent), np.array(var)
+
+
+def monomial_values(g: np.ndarray, degree: int) -> list[np.ndarray]:
+    """The monomials of degree 0..degree at the points g (..., v): a list of (..., M_d)."""
+    out = [np.ones(g.shape[:-1] + (1,), dtype=g.dtype)]
+    for d in range(1, degree + 1):
+        parent, var = _monomial_build(g.shape[-1], d)
+        out.append(out[-1][..., parent] * g[..., var])
+    return out
+
+
+@lru_cache(maxsize=64)
+def _derivative_map(v: int, degree: int, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """d/dg_k of the monomials a of ``degree`` in g~ = (g_1..g_s, 1): a_k times the monomial
+    a - e_k of degree - 1, as (a, k, a - e_k, a_k) over every a and k < s with a_k > 0."""
+    lower = {m: t for t, m in enumerate(monomials(v, degree - 1))}
+    rows = [(t, k, lower[tuple(x - (j == k) for j, x in enumerate(m))], m[k])
+            for t, m in enumerate(monomials(v, degree)) for k in range(s) if m[k]]
+    a, k, b, f = (np.array(c) for c in zip(*rows))
+    return a, k, b, f.astype(float)
+
+
+def jacobian_tables(tpl: ProblemTemplate, polys: list[np.ndarray]) -> list[np.ndarray]:
+    """From the generators' polynomials in g~ (:func:`generator_polynomials`), per degree d the
+    table D (B, M_(d-1), G_d s) with d f / d g at a point = (monomials of degree d - 1) @ D."""
     out = []
-    for _, (factors, coef, owner) in tpl.terms.items():
-        starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
-        t = np.prod(m[..., factors], axis=-1) * coef                        # (..., T)
-        out.append(np.add.reduceat(t, starts, axis=-1))
-    return np.concatenate(out, axis=-1)
+    for d, P in zip(tpl.terms, polys):
+        nb, ng, _ = P.shape
+        a, k, b, f = _derivative_map(tpl.s + 1, d, tpl.s)
+        D = np.zeros((nb, len(monomials(tpl.s + 1, d - 1)), ng, tpl.s))
+        D[:, b, :, k] = np.moveaxis(P[:, :, a] * f, 2, 0)      # each (a - e_k, k) occurs once
+        out.append(D.reshape(nb, D.shape[1], ng * tpl.s))
+    return out
 
 
 @lru_cache(maxsize=32)
-def _gradient_map(tpl: ProblemTemplate) -> tuple[sp.csr_matrix, ...]:
-    """Per degree: the 0/1 matrix from (term, factor position) to (generator, coordinate)."""
-    maps, base = [], 0
-    for deg, (factors, _, owner) in tpl.terms.items():
-        ng = int(owner.max()) + 1 - base
-        rows = np.arange(factors.size)
-        cols = ((owner - base)[:, None] * tpl.n + factors).ravel()
-        maps.append(sp.csr_matrix((np.ones(factors.size), (rows, cols)), shape=(factors.size, ng * tpl.n)))
-        base += ng
-    return tuple(maps)
+def _scales(tpl: ProblemTemplate) -> tuple[np.ndarray, ...]:
+    """Per degree: each generator's sum of |coefficients| (its largest value on the unit ball)."""
+    return tuple(np.add.reduceat(np.abs(c), np.flatnonzero(np.r_[True, o[1:] != o[:-1]]))
+                 for _, (_, c, o) in tpl.terms.items())
 
 
-def generator_jacobian(tpl: ProblemTemplate, m: np.ndarray) -> np.ndarray:
-    """d generator / d m at m (..., n): (..., G, n), from the terms (product rule)."""
-    lead = m.shape[:-1]
-    out = []
-    for (deg, (factors, coef, owner)), S in zip(tpl.terms.items(), _gradient_map(tpl)):
-        vals = m[..., factors]                                              # (..., T, d)
-        part = np.empty_like(vals)
-        for q in range(deg):   # the product of the other factors
-            part[..., q] = np.prod(np.delete(vals, q, axis=-1), axis=-1) if deg > 1 else 1.0
-        part *= coef[:, None]
-        flat = part.reshape(-1, factors.size)
-        jac = np.asarray(flat @ S).reshape(lead + (-1, tpl.n))
-        out.append(jac)
-    return np.concatenate(out, axis=-2)
-
-
-def residuals(tpl: ProblemTemplate, m: np.ndarray) -> np.ndarray:
-    """Per point: the largest |generator| at m / |m|, each generator divided by the sum of its
-    coefficients' absolute values (its largest value on the unit ball); infinite where m is not
-    finite."""
-    scale = np.concatenate([np.add.reduceat(np.abs(c), np.flatnonzero(np.r_[True, o[1:] != o[:-1]]))
-                            for _, (_, c, o) in tpl.terms.items()])
+def residuals(tpl: ProblemTemplate, N: np.ndarray, polys: list[np.ndarray], gamma: np.ndarray
+              ) -> np.ndarray:
+    """Per root gamma (B, r, s): the largest |generator| at m / |m| (m = N g~), each generator
+    divided by the sum of its coefficients' absolute values; infinite where m is not finite.  A
+    generator of degree d is homogeneous in g~, so its value at m / |m| is P(g~) / |m|^d."""
+    gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        mn = m / np.linalg.norm(m, axis=-1, keepdims=True)
-        r = np.max(np.abs(generator_values(tpl, mn)) / scale, axis=-1)
+        norm = np.linalg.norm(np.swapaxes(N.astype(complex) @ np.swapaxes(gt, 1, 2), 1, 2), axis=-1)
+        mons = monomial_values(gt, max(tpl.terms))
+        r = np.max(np.concatenate([np.abs(mons[d] @ np.swapaxes(P, 1, 2)) / (norm[..., None] ** d * sc)
+                                   for (d, sc), P in zip(zip(tpl.terms, _scales(tpl)), polys)], axis=-1), axis=-1)
     return np.where(np.isfinite(r), r, np.inf)
 
 
@@ -139,11 +163,12 @@ def normal_forms(tpl: ProblemTemplate, A: np.ndarray) -> np.ndarray:
     return -np.linalg.solve(Rf[:, ne:ne + nr, ne:ne + nr], Rf[:, ne:ne + nr, ne + nr:])
 
 
-def eigen_stage(tpl: ProblemTemplate, N: np.ndarray) -> np.ndarray:
-    """The roots gamma (B, |B|, s) of the instances with null-space bases N (B, n, s+1).  Raises
-    LinAlgError when the block E | R of some instance's template is singular."""
+def eigen_stage(tpl: ProblemTemplate, N: np.ndarray, polys: list[np.ndarray]) -> np.ndarray:
+    """The roots gamma (B, |B|, s) of the instances with null-space bases N (B, n, s+1) and
+    generators ``polys`` (:func:`generator_polynomials`).  Raises LinAlgError when the block E | R
+    of some instance's template is singular."""
     nb = N.shape[0]
-    coef = generator_coefficients(tpl, N)
+    coef = np.concatenate([p.reshape(nb, -1) for p in polys], axis=-1)
     nrow, ncol = tpl.shape
     A = np.zeros((nb, nrow * ncol))
     A[:, tpl.fill_index[:, 0] * ncol + tpl.fill_index[:, 1]] = coef[:, tpl.fill_index[:, 2]]
@@ -162,18 +187,22 @@ def eigen_stage(tpl: ProblemTemplate, N: np.ndarray) -> np.ndarray:
         return V[:, :, tpl.gamma_index[1:]] / V[:, :, tpl.gamma_index[0]][..., None]
 
 
-def refine(tpl: ProblemTemplate, N: np.ndarray, gamma: np.ndarray, steps: int = 2) -> np.ndarray:
-    """Gauss-Newton steps on all generators in g_1..g_s at the roots gamma (B, r, s), in real
-    arithmetic when every root of the batch is real (eig returns real roots exactly real)."""
+def refine(tpl: ProblemTemplate, polys: list[np.ndarray], gamma: np.ndarray, steps: int = 2) -> np.ndarray:
+    """Gauss-Newton steps on all generators in g_1..g_s at the roots gamma (B, r, s), their values
+    and Jacobian from the generators' polynomials in g~ (``polys``, exact); in real arithmetic
+    when every root of the batch is real (eig returns real roots exactly real)."""
     dtype = float if np.all(gamma.imag == 0) else complex
     gamma = gamma.real if dtype is float else gamma
     s = tpl.s
-    Nc = N.astype(dtype)
+    tables = [D.astype(dtype) for D in jacobian_tables(tpl, polys)]
+    values = [np.swapaxes(P, 1, 2).astype(dtype) for P in polys]          # (B, M_d, G_d)
+    top = max(tpl.terms)
     for _ in range(steps):
         gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,), dtype=dtype)], axis=-1)
-        m = np.swapaxes(Nc @ np.swapaxes(gt, 1, 2), 1, 2)                   # (B, r, n)
-        f = generator_values(tpl, m)                                       # (B, r, G)
-        J = generator_jacobian(tpl, m) @ Nc[:, None, :, :s]                 # (B, r, G, s)
+        mons = monomial_values(gt, top)
+        f = np.concatenate([mons[d] @ V for d, V in zip(tpl.terms, values)], axis=-1)   # (B, r, G)
+        J = np.concatenate([(mons[d - 1] @ D).reshape(f.shape[:-1] + (-1, s))
+                            for d, D in zip(tpl.terms, tables)], axis=-2)  # (B, r, G, s)
         JH = np.conj(np.swapaxes(J, -1, -2))
         H = JH @ J
         H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(s)
@@ -190,6 +219,23 @@ def chunk_size(tpl: ProblemTemplate) -> int:
     return max(1, min(CHUNK, CHUNK_ELEMENTS // biggest))
 
 
+def _solve_chunk(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_all: bool
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The roots gamma (B, |B|, s) of one chunk, the mask of those refined (near-real, or all
+    with ``refine_all``) and their residuals; raises LinAlgError on a singular template."""
+    polys = generator_polynomials(tpl, N)
+    gamma = eigen_stage(tpl, N, polys)
+    with np.errstate(invalid="ignore"):
+        near = np.all(np.abs(gamma.imag) <= near_real * (1 + np.abs(gamma)), axis=-1)
+    near = (near | refine_all) & np.all(np.isfinite(gamma), axis=-1)
+    r = int(near.sum(axis=1).max())
+    if r:
+        cols = np.argsort(~near, axis=1, kind="stable")[:, :r]        # each instance's near-real roots first
+        rows = np.arange(N.shape[0])[:, None]
+        gamma[rows, cols] = refine(tpl, polys, gamma[rows, cols])
+    return gamma, near, residuals(tpl, N, polys, gamma)
+
+
 def solve_chart(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_all: bool = False
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """m (B, |B|, n), residuals (B, |B|) and the mask of refined roots for instances with null-space
@@ -198,35 +244,23 @@ def solve_chart(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_al
     ``refine_all``) are refined."""
     nb, size = N.shape[0], len(tpl.basis)
     gamma = np.full((nb, size, tpl.s), np.nan, dtype=complex)
+    refined = np.zeros((nb, size), dtype=bool)
+    res = np.full((nb, size), np.inf)
     ok = np.ones(nb, dtype=bool)
     step = chunk_size(tpl)
     for i in range(0, nb, step):
         sl = slice(i, min(i + step, nb))
         try:
-            gamma[sl] = eigen_stage(tpl, N[sl])
+            gamma[sl], refined[sl], res[sl] = _solve_chunk(tpl, N[sl], near_real, refine_all)
         except np.linalg.LinAlgError:        # a singular template in the chunk: one by one
             for b in range(sl.start, sl.stop):
                 try:
-                    gamma[b:b + 1] = eigen_stage(tpl, N[b:b + 1])
+                    gamma[b:b + 1], refined[b:b + 1], res[b:b + 1] = _solve_chunk(tpl, N[b:b + 1], near_real,
+                                                                                  refine_all)
                 except np.linalg.LinAlgError:
                     ok[b] = False
-    with np.errstate(invalid="ignore"):
-        near = np.all(np.abs(gamma.imag) <= near_real * (1 + np.abs(gamma)), axis=-1)
-    near = (near | refine_all) & ok[:, None] & np.all(np.isfinite(gamma), axis=-1)
-    count = near.sum(axis=1)
-    order = np.argsort(count, kind="stable")
-    first = np.argsort(~near, axis=1, kind="stable")     # each instance's near-real roots first
-    refined = np.zeros((nb, size), dtype=bool)
-    for i in range(0, nb, step):
-        idx = order[i:i + step]
-        r = int(count[idx].max()) if idx.size else 0
-        if r == 0:
-            continue
-        cols = first[idx, :r]
-        gamma[idx[:, None], cols] = refine(tpl, N[idx], gamma[idx[:, None], cols])
-        refined[idx[:, None], cols] = near[idx[:, None], cols]
+    refined &= ok[:, None]
     gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
     m = np.swapaxes(N.astype(complex) @ np.swapaxes(gt, 1, 2), 1, 2)
-    res = residuals(tpl, m)
     m[~ok], res[~ok] = np.nan, np.inf
     return m, res, refined
