@@ -36,7 +36,8 @@ export {
     "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Candidates",
     -- Section 5: the f+E+lambda minimal problem, off-line
     "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable", "Multipliers",
-    "MinimalProblem", "minimalProblem", "randomInstance", "EliminationTemplate", "eliminationTemplate"
+    "MinimalProblem", "minimalProblem", "randomInstance", "EliminationTemplate", "eliminationTemplate",
+    "UnivariateElimination", "univariateElimination"
     }
 
 load "./DistortionVarieties/configurations.m2"

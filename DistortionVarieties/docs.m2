@@ -71,6 +71,8 @@ Subnodes
   randomInstance
   EliminationTemplate
   eliminationTemplate
+  UnivariateElimination
+  univariateElimination
 ///
 
 doc ///
@@ -1138,3 +1140,67 @@ SeeAlso
   fELambdaTemplate
 ///
 
+
+doc ///
+Key
+  UnivariateElimination
+  (net, UnivariateElimination)
+Headline
+  the eliminant in lambda of a one-parameter minimal problem
+Description
+  Text
+    Made by @TO univariateElimination@: the @TT "relations"@ used, as (coordinate, base
+    coordinate, power e) with indices from 0 in the variables of the problem's ideal, the
+    @TT "generator"@ over QQ whose value at $m = N\,\tilde g(\lambda)$ is the eliminant, its
+    @TT "degree"@ (that of $X_{[u]}$), the @TT "eliminant"@ of the random @TT "instance"@.
+  Example
+    univariateElimination minimalProblem "F+lambda"
+SeeAlso
+  univariateElimination
+///
+
+doc ///
+Key
+  univariateElimination
+  (univariateElimination, MinimalProblem)
+  [univariateElimination, RandomSeed]
+  [univariateElimination, CoefficientRing]
+Headline
+  a minimal problem as one polynomial in lambda, where the coordinates' relations allow it
+Usage
+  univariateElimination P
+Inputs
+  P:MinimalProblem
+    with one distortion parameter
+  RandomSeed => ZZ
+    of the random instance (@TO randomInstance@)
+  CoefficientRing => Ring
+    a finite prime field
+Outputs
+  :UnivariateElimination
+Description
+  Text
+    A coordinate $\lambda^e x_{ij}$ of $X_{[u]}$ with $e > 0$ whose base $x_{ij}$ is a
+    coordinate too gives the relation $m_{(ij,e)} = \lambda^e m_{(ij,0)}$, linear in the
+    null-space coordinates $\tilde g = (g_1, \dots, g_s, 1)$ of $m = N \tilde g$ for fixed
+    $\lambda$ (the hidden variable).  When $s$ of them have a matrix $M(\lambda)$ of rank $s$, its
+    kernel is spanned by the signed maximal minors $\tilde g(\lambda)$, polynomials in $\lambda$, and
+    every generator of $X_{[u]}$ at $N \tilde g(\lambda)$ is a polynomial in $\lambda$ that vanishes at
+    the $\lambda$ of each solution.  A generator whose polynomial has degree $\deg X_{[u]}$, is
+    squarefree, and divides (hence equals, up to a scalar) the gcd of them all is the eliminant:
+    its roots are the solutions' $\lambda$, and $\tilde g(\lambda)$ gives the rest.  This is checked on a
+    random instance over ZZ/p.  Of Tables 1-2 it applies to F+lambda ($s = 3$ relations, degree 8;
+    the determinant) and lambda+F+lambda ($s = 6$, degree 16): there the minimal problem is one
+    polynomial in $\lambda$, with no elimination template.  (Numerically its coefficients are
+    another matter: sampled on a circle, the eliminant of lambda+F+lambda loses the roots far
+    from it, $|\lambda|$ of tens, to rounding, which the template solvers of driver.solvers do
+    not.)  Otherwise an error says why (more parameters, too few relations).
+  Example
+    U = univariateElimination minimalProblem "lambda+F+lambda"
+    U#"relations"
+    degree U#"eliminant"
+SeeAlso
+  UnivariateElimination
+  eliminationTemplate
+  minimalProblem
+///

@@ -180,3 +180,54 @@ eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
         "rows" => apply(keep, k -> rows#k), "fullRows" => #rows, "monomials" => #mons,
         "template" => Ak, "rankE" => rank Ak_(toList(0 ..< #E)),
         "shape" => (#keep, #E + nR + #B)})
+
+-- the hidden-variable reading of a one-parameter problem: the coordinates' relations
+-- m_(i,j,e) = lambda^e m_(i,j,0) are linear in g~ for fixed lambda; when s of them determine
+-- g~ (F+lambda, lambda+F+lambda), g~(lambda) is the kernel of their s x (s+1) matrix M(lambda)
+-- by signed maximal minors, and a generator of X_[u] at m = N g~(lambda) is a polynomial in
+-- lambda alone; one whose degree is deg X_[u] and that is the gcd of them all is the eliminant
+UnivariateElimination = new Type of HashTable
+UnivariateElimination.synonym = "univariate elimination"
+net UnivariateElimination := U -> net(U#"descriptor" | ": eliminant of degree " | toString U#"degree"
+    | " in lambda, from a generator of degree " | toString first degree U#"generator" | " and "
+    | toString(#U#"relations") | " relations")
+
+univariateElimination = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/30011})
+univariateElimination MinimalProblem := UnivariateElimination => o -> P -> (
+    fn := "univariateElimination";
+    if #P#"parameters" != 1 then
+        error(fn | ": " | P#"descriptor" | " has " | toString(#P#"parameters")
+            | " distortion parameters; the univariate elimination needs exactly one");
+    co := P#"coordinates";
+    base := hashTable apply(#co, c -> (co#c, c));
+    rels := select(apply(#co, c -> (
+        key := (co#c#0, co#c#1, {0});
+        if co#c#2 != {0} and base#?key then (c, base#key, first co#c#2))), r -> r =!= null);
+    inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing);
+    kk := o.CoefficientRing;
+    Nm := inst#"nullspace";
+    s := numcols Nm - 1;
+    if #rels < s then
+        error(fn | ": " | P#"descriptor" | ": its " | toString(#rels) | " relations m_(i,j,e) = lambda^e m_(i,j,0) "
+            | "do not determine the " | toString s | " null-space coordinates; use eliminationTemplate");
+    L := getSymbol "lambda";
+    U := kk(monoid[L]);
+    NU := sub(Nm, U);
+    rels = take(rels, s);
+    M := matrix apply(rels, r -> apply(s + 1, j -> NU_(r#0, j) - U_0^(r#2) * NU_(r#1, j)));
+    v := apply(s + 1, j -> (-1)^j * det submatrix'(M, , {j}));
+    if all(v, x -> x == 0) then error(fn | ": " | P#"descriptor" | ": the relations are dependent");
+    m := flatten entries(NU * transpose matrix{v});
+    Skk := kk(monoid ring P#"ideal");
+    gensQ := flatten entries mingens P#"ideal";
+    phi := map(U, Skk, m);
+    q := apply(gensQ, f -> phi sub(f, Skk));
+    nonzero := select(toList(0 ..< #q), k -> q#k != 0);
+    g := gcd apply(nonzero, k -> q#k);
+    k := position(nonzero, k -> first degree q#k == degree P and first degree g == degree P
+        and first degree gcd(q#k, diff(U_0, q#k)) == 0);
+    if k === null then
+        error(fn | ": " | P#"descriptor" | ": no generator gives the eliminant of degree " | toString degree P | " alone");
+    new UnivariateElimination from {
+        "descriptor" => P#"descriptor", "relations" => rels, "degree" => degree P,
+        "generator" => gensQ#(nonzero#k), "eliminant" => q#(nonzero#k), "instance" => inst})

@@ -383,3 +383,21 @@ assert(T#"shape" == (26, 34) and numrows A == nE + nR and rank A_(toList(0 ..< n
 assert(try (eliminationTemplate(minimalProblem "F+lambda", Multipliers => "Some"); false) else true);
 ///
 
+
+-- the eliminant in lambda: F+lambda (degree 8, the determinant) and lambda+F+lambda (16); problems
+-- with two parameters or too few relations are refused
+TEST ///
+U = univariateElimination minimalProblem "F+lambda";
+assert(U#"degree" == 8 and first degree U#"eliminant" == 8 and #U#"relations" == 3);
+assert(U#"relations" == {(3, 2, 1), (7, 6, 1), (11, 10, 1)} and first degree U#"generator" == 3);
+-- it generates the elimination ideal of the system in (g, lambda): its roots are the solutions' lambdas
+P = minimalProblem "F+lambda"; Nm = (U#"instance")#"nullspace"; kk = ring Nm; s = numcols Nm - 1;
+T2 = kk[g_1 .. g_s, l]; Skk = kk(monoid ring P#"ideal");
+m = flatten entries(sub(Nm, T2) * transpose matrix{toList(T2_0 .. T2_(s - 1)) | {1_T2}});
+I2 = ideal(apply(flatten entries mingens P#"ideal", f -> (map(T2, Skk, m)) sub(f, Skk)) | apply(U#"relations", r -> m#(r#0) - l^(r#2) * m#(r#1)));
+assert(eliminate(toList(T2_0 .. T2_(s - 1)), I2) == ideal (map(T2, ring U#"eliminant", {l})) U#"eliminant");
+U = univariateElimination minimalProblem "lambda+F+lambda";
+assert(U#"degree" == 16 and first degree U#"eliminant" == 16 and #U#"relations" == 6);
+assert(try (univariateElimination minimalProblem "lambda1+F+lambda2"; false) else true);
+assert(try (univariateElimination minimalProblem "E+lambda"; false) else true);
+///
