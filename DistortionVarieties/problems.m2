@@ -89,8 +89,12 @@ net EliminationTemplate := T -> net(T#"descriptor" | ": template " | toString T#
     | ", " | toString(#T#"basis") | " standard monomials, action g_" | toString T#"action"
     | ", expansion degree " | toString T#"expansion")
 
--- one coefficients call for all rows (one call per row, and concatenating them, cost 100x more)
-templateMatrix = (F, rows, cols) -> transpose last coefficients(matrix{apply(rows, r -> r#1 * F#(r#0))}, Monomials => cols)
+-- one coefficients call for all rows (one call per row, and concatenating them, cost 100x more);
+-- the coefficients lifted to ZZ/p: over the polynomial ring every rank test ran in its generic
+-- arithmetic, a thousand times slower (a 1200 x 600 row rank profile: 122 s against 0.08 s)
+templateMatrix = (F, rows, cols) -> (
+    T := ring first F;
+    lift(transpose last coefficients(matrix{apply(rows, r -> r#1 * F#(r#0))}, Monomials => cols), coefficientRing T))
 
 eliminationTemplate = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/30011, ActionVariable => null,
     Degree => null, Strategy => "RankProfile", Multipliers => "Full"})

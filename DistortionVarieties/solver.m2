@@ -76,7 +76,7 @@ installMethod(fELambdaTemplate, o -> () -> (
     E0 := select(mons, m -> not Bset#?m and not member(m, R));
     rows := flatten apply(#F, i -> apply(flatten entries basis(0, 5 - first degree G#i, T), mu -> (i, mu)));
     cols := E0 | R | B;
-    A := transpose fold((p, q) -> p | q, apply(rows, r -> last coefficients(matrix{{r#1 * F#(r#0)}}, Monomials => cols)));
+    A := templateMatrix(F, rows, cols);         -- over ZZ/p (problems.m2)
     nE := #E0; nR := #R;
     eCols := toList(0 ..< nE); erCols := toList(0 ..< nE + nR);
     reduces := ks -> (As := A^ks; rank As_erCols == rank As_eCols + nR);
