@@ -259,15 +259,16 @@ def bench_minimal(log=print, budget: float = 3e6) -> dict:
     """The minimal solvers of Tables 1-2 (driver.solvers): µs per instance of each against the numpy
     floor of its template size (a batched LU of the square block with |R| right-hand sides and
     the |B| x |B| eig), timed in turns on blocks of the same instances (an mp job: seed 1000,
-    about ``budget`` / (rows x columns) scenes, between 20 and 500).  Run with one BLAS thread."""
+    about ``budget`` / (rows x columns) scenes, between 20 and 500; 2 for a template of more than
+    LARGE_COLUMNS columns).  Run with one BLAS thread."""
     from .mpjobs import run_mp_job
-    from .papers.mp import solver_rows
+    from .papers.mp import LARGE_COLUMNS, solver_rows
     from .solvers import load_solver
     out = {}
     log(f"[minimal] {'problem':22} {'strategy':9} {'template':>12} {'scenes':>6} {'µs':>9} {'floor µs':>9} {'ratio':>6}")
     for d, st in solver_rows():
         rows, cols = load_solver(d, strategy=st).shape
-        n = int(max(20, min(500, budget / (rows * cols))))
+        n = 2 if cols > LARGE_COLUMNS else int(max(20, min(500, budget / (rows * cols))))
         r = run_mp_job({"kind": "mp", "problem": d, "strategy": st, "seed": 1000, "count": n})
         ratio = r["us_per_instance"] / r["us_floor"]
         out[f"{d}/{st}"] = {"us": r["us_per_instance"], "us_floor": r["us_floor"], "ratio": ratio, "scenes": n}

@@ -239,9 +239,10 @@ def test_a_redundant_template_is_solved_by_least_squares():
 @pytest.mark.parametrize("desc", [d for d in AVAILABLE if d not in QUICK])
 def test_every_other_solver_recovers_seeded_scenes(desc):
     s = load_solver(desc, strategy="template")
-    x1, x2, truth = problem_scenes(s.template, 3, seed=4)
+    k = 1 if s.shape[1] > 2000 else 3                 # lambdaf+E+flambda: 15 s per instance
+    x1, x2, truth = problem_scenes(s.template, k, seed=4)
     out = s.solve_batch(x1, x2)
-    for b in range(3):
+    for b in range(k):
         e = errors(out["solutions"][b], {k: v[b] for k, v in truth.items()})
         assert e is not None and max(e.values()) < 1e-6, (b, e)
 

@@ -12,11 +12,14 @@ from typing import Any
 from ..profiles import get_profile
 from . import ResultOf, Spec, Sweep
 
-#: per profile: jobs of ``count`` scenes per problem (the issue's 10 000 scenes in the full profile)
+#: per profile: jobs of ``count`` scenes per problem (the issue's 10 000 scenes in the full
+#: profile); a template with more than LARGE_COLUMNS columns (lambdaf+E+flambda, 8646 x 2850:
+#: 15 s per instance) gets ``large_count`` scenes per job instead
 MP_SPECS: dict[str, dict[str, int]] = {
-    "quick": {"jobs": 1, "count": 1000},
-    "full": {"jobs": 10, "count": 1000},
+    "quick": {"jobs": 1, "count": 1000, "large_count": 4},
+    "full": {"jobs": 10, "count": 1000, "large_count": 4},
 }
+LARGE_COLUMNS = 2000
 
 
 def solver_rows() -> list[tuple[str, str]]:
@@ -33,8 +36,13 @@ def mp_jobs(profile: str) -> list[Spec]:
     template solver's spec names its template by content hash, so that a new or changed template
     makes new jobs of its own problem only."""
     from ..mpjobs import template_hash
+    from ..solvers.template import load_template, template_path
     cfg = MP_SPECS[get_profile(profile).name]
-    return [{"kind": "mp", "problem": d, "strategy": st, "seed": seed, "count": cfg["count"],
+
+    def count(d: str, st: str) -> int:
+        large = st == "template" and load_template(str(template_path(d))).shape[1] > LARGE_COLUMNS
+        return cfg["large_count"] if large else cfg["count"]
+    return [{"kind": "mp", "problem": d, "strategy": st, "seed": seed, "count": count(d, st),
              **({"template": template_hash(d)} if st == "template" else {})}
             for seed in range(1, cfg["jobs"] + 1) for d, st in solver_rows()]
 
