@@ -363,6 +363,8 @@ assert(try (randomInstance(P, CoefficientRing => QQ); false) else true);
 TEST ///
 T = eliminationTemplate minimalProblem "F+lambda";
 assert(T#"shape" == (27, 35) and #T#"basis" == 8 and T#"expansion" == 4);
+-- the template lives over ZZ/p, where its rank tests are fast (over ZZ/p[g] they are generic arithmetic)
+assert(ring T#"template" === coefficientRing ring first T#"polynomials");
 A = T#"template"; nE = #T#"E"; nR = #T#"R";
 assert(rank A_(toList(0 ..< nE + nR)) == rank A_(toList(0 ..< nE)) + nR);
 -- the block over E | R is square and invertible (E a column basis), the generators over QQ are
