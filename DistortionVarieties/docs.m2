@@ -1029,6 +1029,12 @@ Key
   (randomInstance, MinimalProblem)
   [randomInstance, RandomSeed]
   [randomInstance, CoefficientRing]
+  [randomInstance, Formulation]
+  [randomInstance, Eliminate]
+  [randomInstance, Chart]
+  Formulation
+  Eliminate
+  Chart
 Headline
   a random instance of a minimal problem over a finite field
 Usage
@@ -1038,11 +1044,23 @@ Inputs
   RandomSeed => ZZ
   CoefficientRing => Ring
     a finite prime field ZZ/p
+  Formulation => String
+    {\tt "NullSpace"} (the default) or {\tt "Reduced"}
+  Eliminate => List
+    with {\tt Formulation => "Reduced"}: the entries $(i, j)$ (from 0) of $x$ the conditions
+    eliminate; default those without a parameter, then the entries with the fewest coordinates
+  Chart => Sequence
+    with {\tt Formulation => "Reduced"}: the entry $(i, j)$ of those left that is set to 1;
+    default one with the fewest coordinates
 Outputs
   :HashTable
-    the @TT "data"@ matrix of $k$ random correspondences ($k \times N$), a random basis
-    @TT "nullspace"@ of its kernel, and the @TT "polynomials"@ (and @TT "ideal"@) of the
-    generators of $X_{[u]}$ in the affine chart $m = g_1 n_1 + \dots + g_s n_s + n_{s+1}$ of (26)
+    the @TT "data"@ matrix of $k$ random correspondences ($k \times N$) and the @TT "polynomials"@
+    (and @TT "ideal"@) of the instance: with {\tt "NullSpace"} a random basis @TT "nullspace"@
+    of the data's kernel and the generators of $X_{[u]}$ in the affine chart
+    $m = g_1 n_1 + \dots + g_s n_s + n_{s+1}$ of (26); with {\tt "Reduced"} the system in
+    the entries of $x$ that are left and the parameters (below), with its @TT "pivots"@,
+    @TT "free"@ coordinates, @TT "eliminated"@ entries, the @TT "chart"@ entry set to 1, the
+    @TT "variables"@ and the same equations over QQ (@TT "generators"@)
 Description
   Text
     The instance has $\deg X_{[u]}$ solutions exactly when the correspondences are generic
@@ -1051,6 +1069,25 @@ Description
     P = minimalProblem "E+lambda";
     I = (randomInstance(P, RandomSeed => 3))#"ideal";
     (dim I, degree I) == (0, degree P)
+  Text
+    The reduced formulation.  The coordinate $m_{ij,e} = \lambda^e x_{ij}$ of an entry without
+    parameters is $x_{ij}$ itself, and the $k$ linear conditions $C m = 0$ can be solved for
+    such coordinates: $m_S = -C_S^{-1} C_W m_W$ for a set $S$ of $k$ pivots.  The pivots are
+    all the coordinates of the eliminated entries, then single coordinates $\lambda^e x_{ij}$
+    ($e \ne 0$) of the others.  The unknowns are the entries that are left, one of them set to 1,
+    and the parameters: a free coordinate is the monomial $\lambda^e x_{ij}$, an eliminated
+    entry the linear form $m_{ij,0}$ in them, a pivot with $e \ne 0$ gives the relation
+    $\lambda^e m_{ij,0} - m_{ij,e} = 0$, and the model's ideal (@TO twoViewModel@) in $x$ the
+    other equations.  Every solution of this system is a point of $X_{[u]}$ on the
+    conditions and conversely (away from $x_{chart} = 0$), so it has $\deg X_{[u]}$ solutions;
+    the public minimal solvers use this elimination (F+lambda with the unknowns $x_{23}$ and
+    $\lambda$).  E+lambda: 6 correspondences eliminate the six entries of the two undistorted
+    columns, and 3 unknowns remain instead of the null space's 5.
+  Example
+    J = randomInstance(P, Formulation => "Reduced");
+    J#"variables"
+    J#"eliminated"
+    (dim J#"ideal", degree J#"ideal")
 SeeAlso
   minimalProblem
 ///
@@ -1087,6 +1124,9 @@ Key
   [eliminationTemplate, Degree]
   [eliminationTemplate, Strategy]
   [eliminationTemplate, Multipliers]
+  [eliminationTemplate, Formulation]
+  [eliminationTemplate, Eliminate]
+  [eliminationTemplate, Chart]
   Multipliers
 Headline
   an elimination template of a minimal problem, by expansion and greedy row removal
@@ -1109,6 +1149,14 @@ Inputs
     {\tt "Full"} (every monomial up to the expansion degree times every generator) or
     {\tt "Lift"} (the monomials of the quotients that express each $r - NF(r)$, $r \in R$, in
     the generators, as division by a Gröbner basis gives them)
+  Formulation => String
+    the unknowns: {\tt "NullSpace"} (the null-space coordinates of (26), the default) or
+    {\tt "Reduced"} (the entries of $x$ the linear conditions leave and the parameters, see
+    @TO randomInstance@)
+  Eliminate => List
+    with {\tt Formulation => "Reduced"}, the entries eliminated (see @TO randomInstance@)
+  Chart => Sequence
+    with {\tt Formulation => "Reduced"}, the entry set to 1 (see @TO randomInstance@)
 Outputs
   :EliminationTemplate
 Description
@@ -1126,14 +1174,22 @@ Description
     Of the E columns only a column basis of $A_E$ is kept (a row combination that kills it kills
     the columns that depend on it, for generic data), so that $[A_E | A_R]$ is square and
     invertible.  For f+E+lambda the defaults give
-    Section 5's $103 \times 126$ template (as @TO fELambdaTemplate@ does); these templates are
-    far from the smallest known (F+lambda: $7 \times 15$), which need the reductions of the
-    literature.
+    Section 5's $103 \times 126$ template (as @TO fELambdaTemplate@ does).
   Example
     T = eliminationTemplate(minimalProblem "F+lambda", Strategy => "None")
     T' = eliminationTemplate minimalProblem "F+lambda"
     T'' = eliminationTemplate(minimalProblem "F+lambda", Strategy => "Greedy")
     eliminationTemplate(minimalProblem "F+lambda", Multipliers => "Lift")
+  Text
+    The reduced formulation has fewer unknowns and far smaller templates: F+lambda
+    $15 \times 23$ against $26 \times 34$, E+lambda $34 \times 60$ against $95 \times 121$
+    (the standard-basis template of the public generators has the same size), lambda+E+lambda
+    $93 \times 145$ against $442 \times 494$.  Its conditioning is another matter: with
+    $\lambda$ an affine unknown the problems' complex solutions with $|\lambda|$ in the
+    thousands are near infinity, and the on-line solver polishes its roots on $X_{[u]}$ itself.
+  Example
+    R = eliminationTemplate(minimalProblem "F+lambda", Formulation => "Reduced", Multipliers => "Lift")
+    (R#"instance")#"variables"
 SeeAlso
   EliminationTemplate
   minimalProblem

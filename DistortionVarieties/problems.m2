@@ -55,18 +55,23 @@ minimalProblem String := MinimalProblem => desc -> (
 
 -- k random correspondences over ZZ/p: the instance's ideal in the affine chart of (26),
 -- m = g_1 n_1 + ... + g_s n_s + n_(s+1), its data matrix and null space
-randomInstance = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/32003})
+randomInstance = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/32003, Formulation => "NullSpace",
+    Eliminate => null, Chart => null})
 randomInstance MinimalProblem := HashTable => o -> P -> (
     fn := "randomInstance";
     kk := o.CoefficientRing;
     if not isFinitePrimeField kk then error(fn | ": expected CoefficientRing a finite prime field ZZ/p, got " | toString kk);
+    if not member(o.Formulation, {"NullSpace", "Reduced"}) then
+        error(fn | ": unknown Formulation " | format toString o.Formulation | "; expected \"NullSpace\" or \"Reduced\"");
     setRandomSeed o.RandomSeed;
     J := P#"ideal";
     k := P#"points";
     n := numgens ring J;
     rows := P#"rows";
-    Q4 := ring first rows;
     C := matrix apply(k, t -> (pt := apply(4, j -> random kk); apply(rows, f -> sub(sub(f, matrix{pt}), kk))));
+    if o.Formulation == "Reduced" then return reducedInstance(fn, P, C, o.Eliminate, o.Chart);
+    if o.Eliminate =!= null or o.Chart =!= null then
+        error(fn | ": Eliminate and Chart are options of Formulation => \"Reduced\"");
     Nm := gens ker C;
     if numcols Nm != n - k then error(fn | ": the random correspondences are degenerate (null space of dimension "
         | toString numcols Nm | "); try another RandomSeed");
@@ -77,6 +82,74 @@ randomInstance MinimalProblem := HashTable => o -> P -> (
     phi := map(T, Sp, flatten entries (sub(Nm, T) * transpose matrix{gens T | {1_T}}));
     G := apply(flatten entries mingens J, f -> phi sub(f, Sp));
     new HashTable from {"data" => C, "nullspace" => Nm, "polynomials" => G, "ideal" => ideal G})
+
+-- the reduced formulation: the unknowns are the entries x_ij the linear conditions do not
+-- eliminate (one of them set to 1) and the distortion parameters.  The k conditions C m = 0 are
+-- solved for k pivot coordinates, m_S = -C_S^-1 C_W m_W; the pivots are every coordinate of the
+-- eliminated entries (so x_ij = m_(ij,0) is a linear form in m_W), then single coordinates
+-- lambda^e x_ij of the other entries.  A free coordinate is the monomial lambda^e x_ij in the
+-- unknowns; a pivot with e != 0 gives the relation lambda^e m_(ij,0) - m_(ij,e) = 0, and the
+-- model's generators in x the rest.  Eliminate: the entries (i, j) (0-based) eliminated; by
+-- default those without parameters, then whole entries with the fewest coordinates, as they fit.
+reducedInstance = (fn, P, C, elim, chartEntry) -> (
+    kk := ring C;
+    co := P#"coordinates";
+    n := #co; k := P#"points"; np := #P#"parameters";
+    zero := toList(np : 0);
+    ents := unique apply(co, c -> (c#0, c#1));
+    grp := hashTable apply(ents, ij -> (ij, select(n, c -> (co#c#0, co#c#1) == ij)));
+    where := hashTable apply(n, c -> (co#c, c));
+    if elim === null then (
+        elim = {};
+        -- (sort with a key flattens a list of sequences: sort the positions)
+        for t in sort(toList(0 ..< #ents), t -> (#(grp#(ents#t)), t)) do (ij := ents#t;
+            if sum(elim, e -> #(grp#e)) + #(grp#ij) <= k then elim = append(elim, ij)))
+    else if not (instance(elim, List) and all(elim, ij -> member(ij, ents)) and #unique elim == #elim) then
+        error(fn | ": expected Eliminate a list of distinct entries (i, j) among " | toString ents);
+    piv := flatten apply(elim, ij -> grp#ij);
+    if #piv > k then error(fn | ": the entries " | toString elim | " have " | toString(#piv)
+        | " coordinates, more than the " | toString k | " conditions");
+    piv = piv | take(select(n, c -> not member(c, piv) and co#c#2 != zero), k - #piv);
+    fr := select(n, c -> not member(c, piv));
+    if rank C_piv < k then error(fn | ": the random correspondences are degenerate (singular pivot block); try another RandomSeed");
+    Rm := -(inverse C_piv) * C_fr;
+    free := select(ents, ij -> not member(ij, elim));
+    -- the entry set to 1: by default one with the fewest coordinates (the large-lambda solutions
+    -- of some problems have x_33 near 0, and a chart x_33 = 1 sends them towards infinity)
+    chart := if chartEntry =!= null then chartEntry else free#(first sort(toList(0 ..< #free), t -> (#(grp#(free#t)), t)));
+    if not member(chart, free) then
+        error(fn | ": expected Chart one of the entries left, " | toString free | ", got " | toString chart);
+    free = delete(chart, free) | {chart};
+    z := getSymbol "z"; l := getSymbol "l";
+    zs := drop(free, -1);
+    T := kk(monoid[z_1 .. z_(#zs), l_1 .. l_np]);
+    xv := hashTable(apply(#zs, b -> (zs#b, T_b)) | {(chart, 1_T)});
+    lam := apply(np, q -> T_(#zs + q));
+    w := apply(fr, c -> product(np, q -> lam#q^(co#c#2#q)) * xv#(co#c#0, co#c#1));
+    mS := flatten entries(sub(Rm, T) * transpose matrix{w});
+    mT := new MutableList from toList(n : 0_T);
+    scan(#fr, t -> mT#(fr#t) = w#t);
+    scan(#piv, t -> mT#(piv#t) = mS#t);
+    -- the same equations over QQ in (m, lambda, one), homogeneous: what the on-line solver expands
+    mm := getSymbol "m"; one := getSymbol "one";
+    H := QQ(monoid[mm_1 .. mm_n, l_1 .. l_np, one]);
+    lamH := apply(np, q -> H_(n + q));
+    rel := select(piv, c -> co#c#2 != zero);
+    relH := apply(rel, c -> (b := where#(co#c#0, co#c#1, zero); e := co#c#2;
+        product(np, q -> lamH#q^(e#q)) * H_b - H_c * H_(n + np)^(sum e)));
+    relT := apply(rel, c -> (b := where#(co#c#0, co#c#1, zero);
+        product(np, q -> lam#q^(co#c#2#q)) * mT#b - mT#c));
+    X := twoViewModel P#"model";
+    xH := apply(9, q -> H_(where#(q // 3, q % 3, zero)));
+    modelH := apply(flatten entries mingens X, f -> sub(f, matrix{xH}));
+    xT := apply(9, q -> mT#(where#(q // 3, q % 3, zero)));
+    kX := kk(monoid ring X);
+    modelT := apply(flatten entries mingens X, f -> sub(sub(f, kX), matrix{xT}));
+    G := relT | modelT; GH := relH | modelH;
+    keep := select(#G, i -> G#i != 0);
+    new HashTable from {"data" => C, "pivots" => piv, "free" => fr, "eliminated" => elim, "chart" => chart,
+        "variables" => apply(zs, ij -> ("x", ij)) | apply(np, q -> ("parameter", q)), "coefficients" => Rm,
+        "polynomials" => G_keep, "generators" => GH_keep, "ideal" => ideal G_keep})
 
 -- the elimination template of an instance (Section 5's construction for any minimal problem):
 -- the standard monomials B of the instance (grevlex), R = g_a B minus B for the action variable
@@ -97,21 +170,31 @@ templateMatrix = (F, rows, cols) -> (
     lift(transpose last coefficients(matrix{apply(rows, r -> r#1 * F#(r#0))}, Monomials => cols), coefficientRing T))
 
 eliminationTemplate = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/30011, ActionVariable => null,
-    Degree => null, Strategy => "RankProfile", Multipliers => "Full"})
+    Degree => null, Strategy => "RankProfile", Multipliers => "Full", Formulation => "NullSpace", Eliminate => null,
+    Chart => null})
 eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
     fn := "eliminationTemplate";
     if not member(o.Strategy, {"RankProfile", "Greedy", "None"}) then
         error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"RankProfile\", \"Greedy\" or \"None\"");
     if not member(o.Multipliers, {"Full", "Lift"}) then
         error(fn | ": unknown Multipliers " | toString o.Multipliers | "; expected \"Full\" or \"Lift\"");
-    inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing);
+    inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing,
+        Formulation => o.Formulation, Eliminate => o.Eliminate, Chart => o.Chart);
     -- the generators by degree, in the order of mingens over QQ within a degree (so that an
     -- exported template names the generators over QQ whatever the prime)
     G := inst#"polynomials";
     order := sort(toList(0 ..< #G), i -> (first degree G#i, i));
-    F := apply(order, i -> G#i);
+    T := templateOf(fn, apply(order, i -> G#i), degree P, o);
+    GQ := if inst#?"generators" then inst#"generators" else flatten entries mingens P#"ideal";
+    new EliminationTemplate from merge(T, hashTable {
+        "descriptor" => P#"descriptor", "instance" => inst, "generators" => apply(order, i -> GQ#i),
+        "formulation" => o.Formulation}, last))
+
+-- the template of the polynomials F (sorted by degree) of a zero-dimensional instance of the given
+-- degree: standard monomials, action variable, rows and columns (eliminationTemplate's options)
+templateOf = (fn, F, deg, o) -> (
     J := ideal F;
-    if dim J != 0 or degree J != degree P then
+    if dim J != 0 or degree J != deg then
         error(fn | ": the random instance is degenerate (dim " | toString dim J | ", degree " | toString degree J
             | "); try another RandomSeed");
     T := ring J;
@@ -177,9 +260,8 @@ eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
     used = apply(columnRankProfile mutableMatrix(Ak_used, Dense => true), j -> used#j);
     E := apply(used, j -> E0#j);
     Ak = Ak_(used | toList(#E0 ..< #E0 + nR + #B));
-    new EliminationTemplate from {
-        "descriptor" => P#"descriptor", "polynomials" => F, "degrees" => degs, "instance" => inst,
-        "generators" => (GQ := flatten entries mingens P#"ideal"; apply(order, i -> GQ#i)),
+    hashTable {
+        "polynomials" => F, "degrees" => degs,
         "basis" => B, "action" => a, "R" => R, "E" => E, "expansion" => D,
         "rows" => apply(keep, k -> rows#k), "fullRows" => #rows, "monomials" => #mons,
         "template" => Ak, "rankE" => rank Ak_(toList(0 ..< #E)),

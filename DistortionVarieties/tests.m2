@@ -386,6 +386,30 @@ assert(try (eliminationTemplate(minimalProblem "F+lambda", Multipliers => "Some"
 ///
 
 
+-- the reduced formulation: the entries the conditions leave and the parameters as unknowns
+TEST ///
+P = minimalProblem "F+lambda";
+J = randomInstance(P, Formulation => "Reduced");
+assert((dim J#"ideal", degree J#"ideal") == (0, 8));
+assert(J#"eliminated" == {(0,0), (0,1), (1,0), (1,1), (2,0), (2,1), (0,2)} and #J#"pivots" == 8);
+assert(J#"variables" == {("x", (2,2)), ("parameter", 0)} and J#"chart" == (1,2));
+-- its generators over QQ are polynomials in (m, lambda, one), homogeneous
+assert(all(J#"generators", f -> isHomogeneous f) and numgens ring first J#"generators" == 12 + 1 + 1);
+T = eliminationTemplate(P, Formulation => "Reduced", Multipliers => "Lift");
+A = T#"template"; nE = #T#"E"; nR = #T#"R";
+assert(T#"shape" == (15, 23) and #T#"basis" == 8 and T#"formulation" == "Reduced");
+assert(numrows A == nE + nR and rank A_(toList(0 ..< nE + nR)) == nE + nR);
+T = eliminationTemplate(minimalProblem "E+lambda", Formulation => "Reduced", Multipliers => "Lift");
+assert(T#"shape" == (34, 60) and #T#"basis" == 26 and numgens ring first T#"polynomials" == 3);
+-- another choice of eliminated entries: the same solutions
+J = randomInstance(P, Formulation => "Reduced", Eliminate => {(0,0), (0,1), (1,0), (1,1), (2,0), (2,1)});
+assert((dim J#"ideal", degree J#"ideal", #J#"variables") == (0, 8, 3));
+assert(try (randomInstance(P, Formulation => "Other"); false) else true);
+assert(try (randomInstance(P, Eliminate => {(0,0)}); false) else true);
+assert(try (randomInstance(P, Formulation => "Reduced", Eliminate => {(3,3)}); false) else true);
+assert(try (randomInstance(P, Formulation => "Reduced", Eliminate => {(0,2), (1,2), (2,2), (0,0), (0,1), (1,0)}); false) else true);
+///
+
 -- the eliminant in lambda: F+lambda (degree 8, the determinant) and lambda+F+lambda (16); problems
 -- with two parameters or too few relations are refused
 TEST ///
