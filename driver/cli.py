@@ -22,6 +22,17 @@ from .profiles import PROFILES
 from .reproduce import DEFAULT_STORE
 
 
+def _entry(text: str) -> list[int]:
+    """An entry "i,j" of a 3 x 3 matrix, 0-based."""
+    try:
+        i, j = (int(t) for t in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an entry i,j such as 2,0, got {text!r}") from None
+    if not (0 <= i < 3 and 0 <= j < 3):
+        raise argparse.ArgumentTypeError(f"the entry {text!r} is not in a 3 x 3 matrix (0-based)")
+    return [i, j]
+
+
 def seconds(text: str) -> float:
     """argparse type: a positive, finite number of seconds."""
     try:
@@ -187,9 +198,10 @@ def _problem_template(args: argparse.Namespace) -> int:
     if d not in DESCRIPTORS:
         raise DriverError(f"unknown minimal problem {args.problem!r}; expected one of {', '.join(DESCRIPTORS)}")
     spec = {"descriptor": d, "seed": args.seed, "prime": args.prime, "action": args.action,
-            "degree": args.degree, "strategy": args.strategy, "multipliers": args.multipliers}
+            "degree": args.degree, "strategy": args.strategy, "multipliers": args.multipliers,
+            "formulation": args.formulation, "chart": args.chart}
     out = run_script("problem_template.m2", spec, timeout=args.timeout)
-    target = Path(args.out) if args.out else template_path(d)
+    target = Path(args.out) if args.out else template_path(d, "reduced" if args.formulation == "Reduced" else "template")
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     load_template.cache_clear()
@@ -264,6 +276,12 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--multipliers", choices=["Full", "Lift"], default="Full",
                    help="with --problem: the rows to start from: every multiple up to the expansion degree (Full, "
                         "the default) or those that express R in the generators (Lift)")
+    t.add_argument("--formulation", choices=["NullSpace", "Reduced"], default="NullSpace",
+                   help="with --problem: unknowns the null-space coordinates of X_[u] (NullSpace, the default) or "
+                        "the entries of x the conditions leave and the distortion parameters (Reduced)")
+    t.add_argument("--chart", type=_entry, default=None,
+                   help="with --formulation Reduced: the entry i,j (from 0) of x set to 1 (default: one with the "
+                        "fewest coordinates)")
     t.add_argument("--out", default=None, help="output file (default: driver/data/f_e_lambda_template.json, or "
                                                "driver/data/templates/DESC.json with --problem)")
     t.add_argument("--timeout", type=seconds, default=600.0)

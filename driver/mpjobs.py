@@ -1,7 +1,7 @@
 """Numpy jobs: every minimal problem of DV Tables 1-2 solved on random scenes (driver.solvers).
 
 A job ``{"kind": "mp", "problem": "E+flambda", "seed": s, "count": n}`` (optionally
-``"strategy"``: "template", or "paper" for f+E+λ) draws n noise-free scenes of the problem
+``"strategy"``: "template", "reduced", or "paper" for f+E+λ) draws n noise-free scenes of the problem
 (driver.solvers.scenes) from seed s, solves them, and returns: the number of instances whose
 true solution is missed (no real solution within RELATIVE_TOL of F and of every unknown),
 failed (degenerate data or singular template) and unstable ones, the histogram of the number of
@@ -38,19 +38,20 @@ def check_mp_spec(spec: dict[str, Any]) -> None:
         raise DriverError(f"mp job: unknown strategy {spec['strategy']!r}; expected one of {', '.join(STRATEGIES)}")
     if spec["count"] < 1:
         raise DriverError(f"mp job: count must be positive, got {spec['count']}")
-    if "template" in spec and spec.get("strategy", "template") != "template":
-        raise DriverError("mp job: a template hash goes with strategy 'template' only")
-    if "template" in spec and spec["template"] != template_hash(spec["problem"]):
+    st = spec.get("strategy", "template")
+    if "template" in spec and st not in ("template", "reduced"):
+        raise DriverError("mp job: a template hash goes with strategy 'template' or 'reduced' only")
+    if "template" in spec and spec["template"] != template_hash(spec["problem"], st):
         raise DriverError(f"mp job: the template of {spec['problem']} is not the one the spec names "
-                          f"({spec['template']!r}; the file now has {template_hash(spec['problem'])!r})")
+                          f"({spec['template']!r}; the file now has {template_hash(spec['problem'], st)!r})")
 
 
-def template_hash(problem: str) -> str | None:
-    """The content hash of a problem's exported template (None when there is none): the input a
-    template solver's result depends on besides the code (provenance's group "mp")."""
+def template_hash(problem: str, strategy: str = "template") -> str | None:
+    """The content hash of a problem's exported template of that strategy (None when there is
+    none): the input a template solver's result depends on besides the code (provenance's group "mp")."""
     import hashlib
     from .solvers.template import template_path
-    path = template_path(problem)
+    path = template_path(problem, strategy)
     return hashlib.sha256(path.read_bytes()).hexdigest()[:16] if path.exists() else None
 
 

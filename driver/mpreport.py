@@ -76,7 +76,7 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "| problem | strategy | points | solutions | template | public | µs / instance | floor µs | ratio "
              "| log10 err F | log10 err unknowns | missed | unstable | scenes |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    order = [f"f+E+lambda/paper"] + [f"{d}/template" for d in DESCRIPTORS]
+    order = [f"f+E+lambda/paper"] + [f"{d}/{st}" for d in DESCRIPTORS for st in ("template", "reduced")]
     for key in order:
         problem, strategy = key.split("/")
         ref = paper.get(problem, {})
@@ -84,7 +84,7 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
             if key in wanted:
                 lines.append(f"| {problem} | {strategy} | | | not computed | {_size(lit[problem]['template'])} "
                              "| | | | | | | | |")
-            elif strategy == "template":
+            elif strategy == "template" and f"{problem}/reduced" not in rows:
                 lines.append(f"| {problem} | — | {ref.get('dim_Xu', '')} | {ref.get('deg_Xu', '')} (paper) | "
                              f"no template yet | {_size(lit[problem]['template'])} | | | | | | | | |")
             continue

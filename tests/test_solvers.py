@@ -195,7 +195,7 @@ def test_an_mp_job_counts_what_it_solved_and_reproduces_its_seed():
     ({"kind": "mp", "problem": "F+lambda", "seed": "1", "count": 3}, "must be int"),
     ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 3, "template": "0123"}, "not the one the spec names"),
     ({"kind": "mp", "problem": "f+E+lambda", "seed": 1, "count": 3, "strategy": "paper", "template": "0123"},
-     "strategy 'template' only"),
+     "strategy 'template' or 'reduced' only"),
 ])
 def test_bad_mp_specs_are_refused(spec, message):
     from driver.errors import DriverError
@@ -227,7 +227,7 @@ def test_the_minimal_sweep_writes_its_table(tmp_path):
 
 
 def test_a_redundant_template_is_solved_by_least_squares():
-    s = load_solver("lambda+E+lambda")
+    s = load_solver("lambda+E+lambda", strategy="template")
     assert s.shape[0] > s.template.n_e + s.template.n_r          # kept redundant (Strategy None)
     x1, x2, truth = problem_scenes(s.template, 4, seed=2)
     out = s.solve_batch(x1, x2)

@@ -4,7 +4,7 @@
 --   M2 --script driver/m2/problem_template.m2 SPEC.json OUT.json
 --
 -- SPEC: {"descriptor": "E+flambda", "seed": 1, "prime": 30011, "action": null, "degree": null,
--- "strategy": "RankProfile", "multipliers": "Full"}.  The template's structure (which monomial multiplies which
+-- "strategy": "RankProfile", "multipliers": "Full", "formulation": "NullSpace"}.  The template's structure (which monomial multiplies which
 -- generator, the columns E | R | B, the standard monomials B, the action variable) is computed
 -- for random data over ZZ/prime; the on-line solver fills it with the coefficients of the
 -- generators over QQ (exported as [numerator, denominator, exponents of m]) in the chart
@@ -22,12 +22,26 @@ seed = opt("seed", 1);
 p = opt("prime", 30011);
 t0 = cpuTime();
 P = minimalProblem desc;
+formulation = opt("formulation", "NullSpace");
 T = eliminationTemplate(P, RandomSeed => seed, CoefficientRing => ZZ/p, ActionVariable => opt("action", null),
     Degree => opt("degree", null), Strategy => opt("strategy", "RankProfile"),
-    Multipliers => opt("multipliers", "Full"));
+    Multipliers => opt("multipliers", "Full"), Formulation => formulation,
+    Eliminate => (e := opt("eliminate", null); if e === null then null else apply(e, toSequence)),
+    Chart => (c := opt("chart", null); if c === null then null else toSequence c));
+inst = T#"instance";
+-- the reduced formulation: its generators are polynomials in (m, lambda, one), homogeneous
+reduced = if formulation == "Reduced" then new HashTable from {
+    "pivots" => inst#"pivots", "free" => inst#"free",
+    "eliminated" => apply(inst#"eliminated", toList), "chart" => toList inst#"chart",
+    "variables" => apply(inst#"variables", v -> if v#0 == "x" then {"x", v#1#0, v#1#1} else {"parameter", v#1}),
+    "generator_degrees" => apply(T#"generators", f -> first degree f),
+    -- the generators of X_[u] in m: the solver polishes and judges its roots on them
+    "nullspace_generators" => apply(flatten entries mingens P#"ideal", f -> apply(terms f, t -> (
+        c := leadCoefficient t; {numerator c, denominator c, first exponents leadMonomial t})))} else new HashTable;
 expo = m -> first exponents m;
 terms' = f -> apply(terms f, t -> (c := leadCoefficient t; {numerator c, denominator c, expo leadMonomial t}));
-result = new HashTable from {
+result = merge(reduced, new HashTable from {
+    "formulation" => formulation,
     "descriptor" => P#"descriptor", "model" => P#"model",
     "left" => P#"left", "right" => P#"right", "parameters" => P#"parameters",
     "points" => P#"points", "degree" => P#"degree",
@@ -48,13 +62,17 @@ result = new HashTable from {
     "expansion" => T#"expansion",
     "provenance" => new HashTable from {
         "command" => "python3 -m driver template --problem " | P#"descriptor"
-            | concatenate apply({("--strategy", "strategy", "RankProfile"), ("--multipliers", "multipliers", "Full"),
+            | concatenate apply({("--formulation", "formulation", "NullSpace"), ("--chart", "chart", null),
+                ("--strategy", "strategy", "RankProfile"),
+                ("--multipliers", "multipliers", "Full"),
                 ("--action", "action", null),
                 ("--degree", "degree", null), ("--seed", "seed", 1), ("--prime", "prime", 30011)},
-                q -> (v := opt(q#1, q#2); if v === q#2 then "" else " " | q#0 | " " | toString v))
+                q -> (v := opt(q#1, q#2); if v === q#2 then "" else " " | q#0 | " "
+                    | (if instance(v, List) then demark(",", apply(v, toString)) else toString v)))
             | " (M2 --script driver/m2/problem_template.m2 SPEC OUT)",
         "m2_version" => version#"VERSION", "seed" => seed, "prime" => p,
         "strategy" => opt("strategy", "RankProfile"), "multipliers" => opt("multipliers", "Full"),
+        "formulation" => formulation,
         "date" => replace("\n", "", get "!date -u '+%Y-%m-%d %H:%M UTC'"),
-        "ms" => round(1000 * (cpuTime() - t0))}};
+        "ms" => round(1000 * (cpuTime() - t0))}}, last);
 outFile << toJSON(result, Indent => 1) << endl << close;

@@ -23,11 +23,12 @@ LARGE_COLUMNS = 2000
 
 
 def solver_rows() -> list[tuple[str, str]]:
-    """(problem, strategy) of every solver with a template: all thirteen problems by the general
-    template runtime, and f+E+λ also by the paper's solver."""
+    """(problem, strategy) of every solver with a template: the thirteen problems by the general
+    template runtime, those with a reduced formulation's template by it too, and f+E+λ also by
+    the paper's solver."""
     from ..solvers import DESCRIPTORS
     from ..solvers.template import template_path
-    rows = [(d, "template") for d in DESCRIPTORS if template_path(d).exists()]
+    rows = [(d, st) for d in DESCRIPTORS for st in ("template", "reduced") if template_path(d, st).exists()]
     return [("f+E+lambda", "paper")] + rows
 
 
@@ -40,10 +41,10 @@ def mp_jobs(profile: str) -> list[Spec]:
     cfg = MP_SPECS[get_profile(profile).name]
 
     def count(d: str, st: str) -> int:
-        large = st == "template" and load_template(str(template_path(d))).shape[1] > LARGE_COLUMNS
+        large = st != "paper" and load_template(str(template_path(d, st))).shape[1] > LARGE_COLUMNS
         return cfg["large_count"] if large else cfg["count"]
     return [{"kind": "mp", "problem": d, "strategy": st, "seed": seed, "count": count(d, st),
-             **({"template": template_hash(d)} if st == "template" else {})}
+             **({"template": template_hash(d, st)} if st != "paper" else {})}
             for seed in range(1, cfg["jobs"] + 1) for d, st in solver_rows()]
 
 

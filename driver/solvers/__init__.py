@@ -15,7 +15,10 @@ one distortion, one-sided or shared; ``"lam1"`` / ``"lam2"`` left / right; ``"f"
 
 Every problem has the strategy ``"template"`` (the template of ``eliminationTemplate`` in
 DistortionVarieties, exported to ``driver/data/templates/``, run by the numpy runtime
-:mod:`driver.solvers.numeric`); f+E+λ has also ``"paper"`` (Section 5's 103 x 126 template with
+:mod:`driver.solvers.numeric`); some have ``"reduced"`` (the template of its reduced formulation,
+``Formulation => "Reduced"``: the unknowns are the entries of x the linear conditions leave and
+the parameters; :mod:`driver.solvers.reduced`, its roots polished on X_[u] by
+:mod:`driver.solvers.polish`); f+E+λ has also ``"paper"`` (Section 5's 103 x 126 template with
 its compiled kernel, :func:`driver.minimal.solve_f_e_lambda`), its default until the general
 one measures better.
 """
@@ -31,17 +34,21 @@ import numpy as np
 # one convergence policy for every solver: Section 5's thresholds and charts (chosen and
 # explained in driver.minimal)
 from ..minimal import N_CHARTS, NEAR_REAL, RESIDUAL_TOL, UNREFINED_TOL
-from . import numeric
+from . import numeric, polish, reduced
 from .recover import focal_length, split, unknown_name
 from .template import TEMPLATES, ProblemTemplate, TemplateError, load_template, template_path
 
-__all__ = ["DESCRIPTORS", "Solver", "SolverInputError", "TemplateError", "load_solver", "normalize"]
+__all__ = ["DEFAULT_STRATEGY", "DESCRIPTORS", "STRATEGIES", "Solver", "SolverInputError", "TemplateError",
+           "load_solver", "normalize"]
 
 #: the thirteen minimal problems of Tables 1 and 2, as DistortionVarieties spells them
 DESCRIPTORS = ("F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+lambda", "lambda+E+lambda", "E+flambda",
                "f+E+lambda", "lambdaf+E+flambda", "lambda1+E+lambda2", "f+E+flambda", "lambda+E+flambda",
                "lambda1f+E+flambda2", "lambda1+E+flambda2")
-STRATEGIES = ("template", "paper")
+STRATEGIES = ("template", "reduced", "paper")
+#: the default strategy where it is not "template": the solver measured best on the problem
+#: (tables/reproduced/dv-minimal-solvers.md; f+E+λ keeps Section 5's until one measures better)
+DEFAULT_STRATEGY = {"f+E+lambda": "paper", "lambda+E+lambda": "reduced"}
 
 
 class SolverInputError(ValueError):
@@ -54,12 +61,6 @@ def normalize(descriptor: str) -> str:
         raise SolverInputError(f"expected a descriptor string such as 'E+flambda', got {descriptor!r}")
     t = descriptor.replace(" ", "").replace("λ", "lambda").replace("₁", "1").replace("₂", "2")
     return t
-
-
-@lru_cache(maxsize=1)
-def _paper_template() -> Any:
-    from ..feltemplate import load_template as load_paper_template
-    return load_paper_template()
 
 
 @lru_cache(maxsize=16)
@@ -91,7 +92,8 @@ class Solver:
     @property
     def blocks(self) -> tuple[int, int, int]:
         """The template's column blocks |E|, |R|, |B| (eliminated, reduced, basis monomials)."""
-        t = _paper_template() if self.strategy == "paper" else self.template
+        from ..feltemplate import load_template as load_paper_template   # cached there
+        t = load_paper_template() if self.strategy == "paper" else self.template
         return (t.n_e, t.n_r, len(t.basis))
 
     @property
@@ -144,11 +146,10 @@ class Solver:
         refined = np.zeros((nb, size), dtype=bool)
         conv = lambda r, f: np.where(f, r <= RESIDUAL_TOL, r <= UNREFINED_TOL)  # noqa: E731
         todo = np.flatnonzero(~degenerate)
-        for chart in _charts(tpl.s + 1)[:charts]:
+        for c in range(charts):
             if todo.size == 0:
                 break
-            N = N0[todo] if chart is None else N0[todo] @ chart
-            m2, r2, f2 = numeric.solve_chart(tpl, N, NEAR_REAL, refine_all=return_complex)
+            m2, r2, f2 = self._chart(c, x1[todo], x2[todo], C[todo], N0[todo], return_complex)
             better = np.sum(conv(r2, f2), axis=1) > np.sum(conv(res[todo], refined[todo]), axis=1)
             t = todo[better]
             m[t], res[t], refined[t] = m2[better], r2[better], f2[better]
@@ -159,6 +160,23 @@ class Solver:
         sols = self._solutions(m, res, refined, return_complex, imag_tol)
         unstable = ~degenerate & ~singular & ~np.all(conv(res, refined), axis=1)
         return {"solutions": sols, "failed": degenerate | singular, "reason": reason, "unstable": unstable}
+
+    def _chart(self, c: int, x1: np.ndarray, x2: np.ndarray, C: np.ndarray, N0: np.ndarray,
+               return_complex: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """m, residuals and the refined mask in chart c: the null space in another basis, or for
+        the reduced formulation the images rotated (:mod:`driver.solvers.reduced`)."""
+        tpl = self.template
+        if tpl.reduced is None:
+            chart = _charts(tpl.s + 1)[c]
+            return numeric.solve_chart(tpl, N0 if chart is None else N0 @ chart, NEAR_REAL, refine_all=return_complex)
+        M1, M2 = reduced.chart_maps(N_CHARTS)[c]
+        Cr = C if c == 0 else numeric.data_matrix(tpl, x1 @ M1.T, x2 @ M2.T)
+        m, _, near = reduced.solve_chart(tpl, Cr, NEAR_REAL, refine_all=return_complex)
+        if c:
+            m = m @ reduced.coordinate_map(tpl, M1, M2).T
+        # polished and judged on X_[u] itself, as the null-space solvers' roots
+        m = polish.polish(tpl.reduced.model, N0, m, near)
+        return m, polish.residuals(tpl.reduced.model, m), near
 
     def _solutions(self, m: np.ndarray, res: np.ndarray, refined: np.ndarray, return_complex: bool,
                    imag_tol: float) -> list[list[dict[str, Any]]]:
@@ -194,17 +212,21 @@ class Solver:
 
 def load_solver(descriptor: str, strategy: str | None = None, template: str | None = None) -> Solver:
     """The solver of one of :data:`DESCRIPTORS` (λ may be written λ).  ``strategy``: "template"
-    (the default; for f+E+λ the default is "paper"), or "paper" (f+E+λ only).  ``template``:
-    another template file of the same problem."""
+    (the null-space formulation's template), "reduced" (the reduced formulation's, where one is
+    exported) or "paper" (f+E+λ only); the default is :data:`DEFAULT_STRATEGY`'s, else "template".
+    ``template``: another template file of the same problem (its formulation is the file's)."""
     d = normalize(descriptor)
     if d not in DESCRIPTORS:
         raise SolverInputError(f"unknown minimal problem {descriptor!r}; expected one of {', '.join(DESCRIPTORS)}")
-    strategy = strategy or ("paper" if d == "f+E+lambda" else "template")
+    strategy = strategy or DEFAULT_STRATEGY.get(d, "template")
     if strategy not in STRATEGIES:
         raise SolverInputError(f"unknown strategy {strategy!r}; expected one of {', '.join(STRATEGIES)}")
     if strategy == "paper" and d != "f+E+lambda":
         raise SolverInputError(f"strategy 'paper' exists for f+E+lambda only (Section 5), not {d}")
-    path = template or str(template_path(d))
+    if strategy == "reduced" and template is None and not template_path(d, "reduced").exists():
+        raise SolverInputError(f"{d} has no template of the reduced formulation (python3 -m driver template "
+                               f"--problem {d} --formulation Reduced --multipliers Lift writes one)")
+    path = template or str(template_path(d, "reduced" if strategy == "reduced" else "template"))
     try:
         tpl = load_template(str(path))
     except TemplateError as exc:

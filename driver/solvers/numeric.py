@@ -76,25 +76,12 @@ def generator_polynomials(tpl: ProblemTemplate, N: np.ndarray) -> list[np.ndarra
     return out
 
 
-@lru_cache(maxsize=64)
-def _monomial_build(v: int, degree: int) -> tuple[np.ndarray, np.ndarray]:
-    """Each monomial of ``degree`` >= 1 in v variables as (a monomial of degree - 1) * (a variable):
-    their indices, so that the monomials at a point are built by one product each."""
-    lower = {m: t for t, m in enumerate(monomials(v, degree - 1))}
-    parent, var = [], []
-    for m in monomials(v, degree):
-        q = next(j for j, x in enumerate(m) if x)
-        parent.append(lower[tuple(x - (j == q) for j, x in enumerate(m))])
-        var.append(q)
-    return np.array(parent), np.array(var)
-
-
 def monomial_values(g: np.ndarray, degree: int) -> list[np.ndarray]:
     """The monomials of degree 0..degree at the points g (..., v): a list of (..., M_d)."""
     out = [np.ones(g.shape[:-1] + (1,), dtype=g.dtype)]
     for d in range(1, degree + 1):
-        parent, var = _monomial_build(g.shape[-1], d)
-        out.append(out[-1][..., parent] * g[..., var])
+        idx, var = product_map(g.shape[-1], d - 1)       # its first column: (a monomial of d - 1) * a variable
+        out.append(out[-1][..., idx[:, 0]] * g[..., var[:, 0]])
     return out
 
 

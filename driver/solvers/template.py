@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .polish import PolishTables, tables as polish_tables
+
 TEMPLATES = Path(__file__).resolve().parent.parent / "data" / "templates"
 
 
@@ -61,6 +63,8 @@ class ProblemTemplate:
     fill_index: np.ndarray
     action_rows: np.ndarray                      # per b in B: index in B of g_a b, or -1 - index in R
     gamma_index: list[int]                       # positions of 1, g_1, ..., g_s in B
+    # the reduced formulation (driver.solvers.reduced), None for the null-space one
+    reduced: "ReducedTables | None" = None
 
     @property
     def n(self) -> int:
@@ -68,11 +72,37 @@ class ProblemTemplate:
 
     @property
     def s(self) -> int:
-        return self.n - self.points - 1
+        """The number of unknowns of the template's polynomials."""
+        return len(self.reduced.variables) if self.reduced else self.n - self.points - 1
+
+    @property
+    def formulation(self) -> str:
+        return "Reduced" if self.reduced else "NullSpace"
 
 
-def template_path(descriptor: str) -> Path:
-    return TEMPLATES / (descriptor.replace("+", "_") + ".json")
+@dataclass(frozen=True, eq=False)
+class ReducedTables:
+    """The reduced formulation: the k conditions solved for the coordinates ``pivots`` in terms of the
+    ``free`` ones, m_S = R m_W; the generators are polynomials in the extended coordinates (m,
+    λ, 1), i.e. in the linear forms of v = (m_W, λ, 1); v's monomials collapse to monomials of
+    the unknowns y (``variables``: the entries x_ij left, one of them, ``chart``, set to 1, then the
+    parameters), m_(ij,e) = λ^e x_ij at a free coordinate."""
+    pivots: np.ndarray                           # (k,) coordinate indices
+    free: np.ndarray                             # (n - k,)
+    variables: list[tuple]                       # ("x", i, j) or ("parameter", p)
+    chart: tuple[int, int]
+    v_exponents: np.ndarray                      # (v, s): the y-exponents of each variable of v
+    ymonomials: np.ndarray                       # (U, s): the monomials in y of the generators
+    collapse: dict[int, tuple[np.ndarray, np.ndarray]]   # degree -> (generators of that degree, (M_d, U) 0/1)
+    # the generators of X_[u] in m: the roots are polished and judged on them
+    model: PolishTables
+
+
+def template_path(descriptor: str, strategy: str = "template") -> Path:
+    """The exported template of a problem: ``DESC.json`` (null-space formulation, strategy
+    "template") or ``DESC.reduced.json`` (reduced formulation, strategy "reduced")."""
+    stem = descriptor.replace("+", "_")
+    return TEMPLATES / (stem + (".reduced.json" if strategy == "reduced" else ".json"))
 
 
 def _ratio(num: int, den: int) -> float:
@@ -94,7 +124,8 @@ def load_template(path: str) -> ProblemTemplate:
 def _build(d: dict) -> ProblemTemplate:
     coords = [(int(i), int(j), tuple(int(x) for x in e)) for i, j, e in d["coordinates"]]
     n, k = len(coords), int(d["points"])
-    s = n - k - 1
+    reduced = d.get("formulation", "NullSpace") == "Reduced"
+    s = len(d["variables"]) if reduced else n - k - 1
     basis = [tuple(e) for e in d["basis"]]
     R = [tuple(e) for e in d["R"]]
     E = [tuple(e) for e in d["E"]]
@@ -106,6 +137,8 @@ def _build(d: dict) -> ProblemTemplate:
     if degrees != sorted(degrees):
         raise TemplateError(f"{d['descriptor']}: the generators must be ordered by degree")
     gens = d["generators"]
+    # the degrees of the generators' terms: in m (null space), in (m, λ, 1) (reduced)
+    hdeg = [int(x) for x in d["generator_degrees"]] if reduced else degrees
     # the data matrix's polynomials in (u1, v1, u2, v2)
     dmons = sorted({tuple(e) for row in d["data_rows"] for _, _, e in row})
     where = {e: a for a, e in enumerate(dmons)}
@@ -113,29 +146,26 @@ def _build(d: dict) -> ProblemTemplate:
     for c, row in enumerate(d["data_rows"]):
         for num, den, e in row:
             dcoef[where[tuple(e)], c] += _ratio(num, den)
-    # the generators' terms grouped by degree; a term c m_a m_b ... as its factor list
-    terms: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-    for deg in sorted(set(degrees)):
-        factors, coefs, owner = [], [], []
-        for g, (poly, dg) in enumerate(zip(gens, degrees)):
-            if dg != deg:
-                continue
-            for num, den, e in poly:
-                f = [j for j, x in enumerate(e) for _ in range(x)]
-                if len(f) != deg:
-                    raise TemplateError(f"{d['descriptor']}: generator {g} is not homogeneous of degree {deg}")
-                factors.append(f)
-                coefs.append(_ratio(num, den))
-                owner.append(g)
-        terms[deg] = (np.array(factors, dtype=np.int64), np.array(coefs), np.array(owner, dtype=np.int64))
-    # the generators' coefficients in g~ = (g_1..g_s, 1), flat: generator by generator, each over
-    # the monomials of its degree in s + 1 variables
-    gen_mons = [monomials(s + 1, dg) for dg in degrees]
-    offsets = np.cumsum([0] + [len(m) for m in gen_mons])
+    terms = _terms(d["descriptor"], gens, hdeg)
     entries = []
-    for r, (i, mult) in enumerate(d["rows"]):
-        for t, e in enumerate(gen_mons[i]):
-            entries.append((r, col[tuple(a + b for a, b in zip(mult, e[:s]))], offsets[i] + t))
+    if reduced:
+        red = _reduced_tables(d, coords, terms, hdeg)
+        U = len(red.ymonomials)
+        support = _reduced_support(d, red, terms)
+        for r, (i, mult) in enumerate(d["rows"]):
+            for u in support[i]:
+                c = col.get(tuple(a + b for a, b in zip(mult, red.ymonomials[u])))
+                if c is not None:          # else a coefficient that cancels (the template has no such column)
+                    entries.append((r, c, i * U + u))
+    else:
+        red = None
+        # the generators' coefficients in g~ = (g_1..g_s, 1), flat: generator by generator, each
+        # over the monomials of its degree in s + 1 variables
+        gen_mons = [monomials(s + 1, dg) for dg in degrees]
+        offsets = np.cumsum([0] + [len(m) for m in gen_mons])
+        for r, (i, mult) in enumerate(d["rows"]):
+            for t, e in enumerate(gen_mons[i]):
+                entries.append((r, col[tuple(a + b for a, b in zip(mult, e[:s]))], offsets[i] + t))
     fill = np.array(entries, dtype=np.int64)
     if len({(r, c) for r, c, _ in entries}) != len(entries):
         raise TemplateError(f"{d['descriptor']}: the template fills a matrix entry twice")
@@ -157,4 +187,82 @@ def _build(d: dict) -> ProblemTemplate:
         parameters=tuple(d["parameters"]), points=k, degree=int(d["degree"]), coordinates=coords,
         shape=shape, n_e=len(E), n_r=len(R), basis=basis, action=a + 1, degrees=degrees,
         provenance=d.get("provenance", {}), data_monomials=np.array(dmons, dtype=np.int64), data_coef=dcoef,
-        terms=terms, fill_index=fill, action_rows=np.array(action_rows), gamma_index=gamma_index)
+        terms=terms, fill_index=fill, action_rows=np.array(action_rows), gamma_index=gamma_index, reduced=red)
+
+
+def _terms(descriptor: str, gens: list, degrees: list[int]) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The generators' terms grouped by degree: factors (T, d) (a term c m_a m_b ... as its factor
+    list), coefficients (T,), the generator of each term (T,)."""
+    terms: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    for deg in sorted(set(degrees)):
+        factors, coefs, owner = [], [], []
+        for g, (poly, dg) in enumerate(zip(gens, degrees)):
+            if dg != deg:
+                continue
+            for num, den, e in poly:
+                f = [j for j, x in enumerate(e) for _ in range(x)]
+                if len(f) != deg:
+                    raise TemplateError(f"{descriptor}: generator {g} is not homogeneous of degree {deg}")
+                factors.append(f)
+                coefs.append(_ratio(num, den))
+                owner.append(g)
+        terms[deg] = (np.array(factors, dtype=np.int64), np.array(coefs), np.array(owner, dtype=np.int64))
+    return terms
+
+
+def _reduced_tables(d: dict, coords: list, terms: dict, hdeg: list[int]) -> ReducedTables:
+    piv, free = [int(c) for c in d["pivots"]], [int(c) for c in d["free"]]
+    n, k = len(coords), int(d["points"])
+    if sorted(piv + free) != list(range(n)) or len(piv) != k:
+        raise TemplateError(f"{d['descriptor']}: pivots and free coordinates do not split the {n} coordinates")
+    variables = [tuple(v) for v in d["variables"]]
+    s, npar = len(variables), len(d["parameters"])
+    chart = tuple(int(x) for x in d["chart"])
+    where = {(v[1], v[2]): b for b, v in enumerate(variables) if v[0] == "x"}
+    par = {int(v[1]): b for b, v in enumerate(variables) if v[0] == "parameter"}
+    # v = (m_W, λ_1..λ_p, 1): a free coordinate λ^e x_ij is the monomial λ^e y_(ij) (1 at the chart)
+    vexp = np.zeros((len(free) + npar + 1, s), dtype=np.int64)
+    for t, c in enumerate(free):
+        i, j, e = coords[c]
+        if (i, j) != chart:
+            vexp[t, where[(i, j)]] += 1
+        for q, x in enumerate(e):
+            vexp[t, par[q]] += x
+    for q in range(npar):
+        vexp[len(free) + q, par[q]] = 1
+    nv = vexp.shape[0]
+    images = {deg: np.array(monomials(nv, deg), dtype=np.int64).reshape(-1, nv) @ vexp for deg in terms}
+    ymons = sorted({tuple(m) for im in images.values() for m in im})
+    index = {m: u for u, m in enumerate(ymons)}
+    collapse = {}
+    for deg, im in images.items():
+        C = np.zeros((len(im), len(ymons)))
+        C[np.arange(len(im)), [index[tuple(m)] for m in im]] = 1.0
+        collapse[deg] = (np.array([g for g, h in enumerate(hdeg) if h == deg], dtype=np.int64), C)
+    ng = d["nullspace_generators"]
+    model_terms = _terms(d["descriptor"], ng, [sum(ng_t[0][2]) for ng_t in ng])
+    return ReducedTables(pivots=np.array(piv), free=np.array(free), variables=variables, chart=chart,
+                         v_exponents=vexp, ymonomials=np.array(ymons, dtype=np.int64).reshape(-1, s),
+                         collapse=collapse, model=polish_tables(model_terms, n))
+
+
+def _reduced_support(d: dict, red: ReducedTables, terms: dict) -> list[list[int]]:
+    """Per generator the monomials in y (indices into ``red.ymonomials``) its coefficients can have
+    for generic data: the sums of its factors' supports (a pivot: every m_W) after the collapse,
+    which is additive."""
+    n, nw = len(d["coordinates"]), len(red.free)
+    pos = {int(c): t for t, c in enumerate(red.free)}
+    vexp = [tuple(int(x) for x in e) for e in red.v_exponents]
+    def factor_support(f: int) -> set[tuple[int, ...]]:
+        if f < n:
+            return {vexp[pos[f]]} if f in pos else set(vexp[:nw])
+        return {vexp[nw + (f - n)]}                  # a parameter, or the 1
+    index = {tuple(m): u for u, m in enumerate(red.ymonomials)}
+    out: list[set[int]] = [set() for _ in d["generators"]]
+    for deg, (factors, _, owner) in terms.items():
+        for fs, g in zip(factors, owner):
+            acc = {tuple([0] * red.v_exponents.shape[1])}
+            for f in fs:
+                acc = {tuple(a + b for a, b in zip(x, y)) for x in acc for y in factor_support(int(f))}
+            out[g].update(index[m] for m in acc)
+    return [sorted(x) for x in out]

@@ -1,0 +1,185 @@
+"""The reduced formulation's solvers (driver.solvers.reduced, polish): the truth found on seeded
+scenes, agreement with the null-space solvers, the charts, the polishing, and the errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from driver.solvers import DESCRIPTORS, SolverInputError, load_solver, numeric, polish, reduced
+from driver.solvers.scenes import errors, problem_scenes
+from driver.solvers.template import load_template, template_path
+
+REDUCED = [d for d in DESCRIPTORS if template_path(d, "reduced").exists()]
+SMALL = [d for d in REDUCED if load_template(str(template_path(d, "reduced"))).shape[1] <= 100]
+
+
+def test_the_small_problems_have_reduced_templates_smaller_than_their_null_space_ones():
+    assert {"F+lambda", "E+lambda", "lambda+F+lambda"} <= set(SMALL)
+    for d in REDUCED:
+        a = load_solver(d, strategy="reduced").shape
+        b = load_solver(d, strategy="template").shape
+        assert a[0] * a[1] < b[0] * b[1], d
+    assert load_solver("F+lambda", strategy="reduced").shape == (11, 19)
+    assert load_solver("E+lambda", strategy="reduced").shape == (34, 60)
+
+
+@pytest.mark.parametrize("desc", REDUCED)
+def test_the_true_solution_is_found_on_seeded_scenes(desc):
+    s = load_solver(desc, strategy="reduced")
+    assert s.template.formulation == "Reduced" and s.strategy == "reduced"
+    n = 40 if desc in SMALL else 10
+    x1, x2, truth = problem_scenes(s.template, n, seed=7)
+    out = s.solve_batch(x1, x2)
+    found = sum((lambda e: e is not None and max(e.values()) < 1e-6)(
+        errors(out["solutions"][b], {k: v[b] for k, v in truth.items()})) for b in range(n))
+    assert found >= n - 1
+    for sols in out["solutions"]:
+        assert len(sols) <= s.degree and len(sols) % 2 == s.degree % 2
+        for sol in sols:
+            assert set(sol) == {"F", *s.unknowns, "real", "residual"}
+
+
+def test_reduced_and_null_space_solvers_find_the_same_real_solutions():
+    x1, x2, _ = problem_scenes(load_solver("F+lambda").template, 5, seed=11)
+    a = load_solver("F+lambda", strategy="reduced").solve(x1, x2)
+    b = load_solver("F+lambda", strategy="template").solve(x1, x2)
+    for sa, sb in zip(a, b):
+        assert len(sa) == len(sb)
+        assert np.allclose(sorted(s["lam"] for s in sa), sorted(s["lam"] for s in sb), rtol=1e-8, atol=1e-10)
+
+
+def test_a_rotated_chart_gives_the_same_solutions():
+    s = load_solver("E+lambda", strategy="reduced")
+    tpl = s.template
+    x1, x2, truth = problem_scenes(tpl, 6, seed=5)
+    C = numeric.data_matrix(tpl, x1, x2)
+    N0, _ = numeric.null_space(C)
+    m0, r0, f0 = s._chart(0, x1, x2, C, N0, False)
+    m2, r2, f2 = s._chart(2, x1, x2, C, N0, False)
+    for b in range(6):
+        good0 = m0[b][f0[b] & (r0[b] < 1e-10)]
+        good2 = m2[b][f2[b] & (r2[b] < 1e-10)]
+        u0 = good0 / np.linalg.norm(good0, axis=1, keepdims=True)
+        u2 = good2 / np.linalg.norm(good2, axis=1, keepdims=True)
+        # every root of the rotated chart is one of the first chart's, up to a phase
+        overlap = np.abs(np.conj(u2) @ u0.T)
+        assert np.all(overlap.max(axis=1) > 1 - 1e-8)
+
+
+def test_the_coordinate_map_of_a_chart_maps_the_truth():
+    tpl = load_solver("lambda+F+lambda", strategy="reduced").template
+    x1, x2, truth = problem_scenes(tpl, 1, seed=2)
+    M1, M2 = reduced.chart_maps(4)[1]
+    A1, A2 = np.eye(3), np.eye(3)
+    A1[:2, :2], A2[:2, :2] = M1, M2
+    F, lam = truth["F"][0], truth["lam"][0]
+    Fp = np.linalg.inv(A1).T @ F @ np.linalg.inv(A2)
+    m = np.array([lam ** e[0] * F[i, j] for i, j, e in tpl.coordinates])
+    mp = np.array([lam ** e[0] * Fp[i, j] for i, j, e in tpl.coordinates])
+    assert np.allclose(reduced.coordinate_map(tpl, M1, M2) @ mp, m)
+    Cr = numeric.data_matrix(tpl, x1 @ M1.T, x2 @ M2.T)[0]
+    assert np.abs(Cr @ mp).max() < 1e-12 * np.abs(Cr).max() * np.abs(mp).max()
+
+
+def test_polishing_converges_quadratically_and_judges_as_the_null_space_residual():
+    tpl = load_solver("E+lambda", strategy="reduced").template
+    ns = load_solver("E+lambda", strategy="template").template
+    x1, x2, truth = problem_scenes(tpl, 1, seed=4)
+    C = numeric.data_matrix(tpl, x1, x2)
+    N, _ = numeric.null_space(C)
+    F, lam = truth["F"][0], truth["lam"][0]
+    m = np.array([lam ** e[0] * F[i, j] for i, j, e in tpl.coordinates])
+    g = N[0].T @ m
+    rng = np.random.default_rng(0)
+    start = N[0] @ (g + 2e-5 * rng.normal(size=g.shape))
+    err = []
+    point = start[None, None, :]
+    for _ in range(3):
+        u = point[0, 0] / np.linalg.norm(point[0, 0])
+        err.append(min(np.linalg.norm(u - m / np.linalg.norm(m)), np.linalg.norm(u + m / np.linalg.norm(m))))
+        point = polish.polish(tpl.reduced.model, N, point, np.ones((1, 1), dtype=bool), steps=1)
+    assert err[1] < 1e-6 and err[2] < 1e-12
+    # the same residual as the null-space runtime's (its generators are X_[u]'s too)
+    gt = N[0].T @ start
+    gam = (gt[:-1] / gt[-1])[None, None, :].astype(complex)
+    r_ns = numeric.residuals(ns, N, numeric.generator_polynomials(ns, N), gam)
+    r_pol = polish.residuals(tpl.reduced.model, start[None, None, :])
+    assert r_pol[0, 0] > 1e-7 and np.isclose(r_ns[0, 0], r_pol[0, 0], rtol=1e-6)
+
+
+def test_a_problem_without_a_reduced_template_is_refused():
+    missing = [d for d in DESCRIPTORS if d not in REDUCED]
+    with pytest.raises(SolverInputError, match="no template of the reduced formulation"):
+        load_solver(missing[0], strategy="reduced")
+
+
+def test_degenerate_data_is_flagged_not_a_crash():
+    s = load_solver("F+lambda", strategy="reduced")
+    x = np.zeros((1, 8, 2))
+    out = s.solve_batch(x, x)
+    assert out["solutions"] == [[]] and out["failed"].tolist() == [True]
+    x1, x2, _ = problem_scenes(s.template, 2, seed=1)
+    x1[1, 3] = x1[1, 2]
+    x2[1, 3] = x2[1, 2]                      # a repeated correspondence: rank-deficient data
+    out = s.solve_batch(x1, x2)
+    assert out["failed"].tolist() == [False, True] and out["reason"][1] == "degenerate data"
+
+
+def test_the_template_command_regenerates_the_reduced_template(tmp_path, capsys):
+    from driver.cli import main
+    old = json.loads(template_path("F+lambda", "reduced").read_text())
+    out = tmp_path / "F_lambda.reduced.json"
+    assert main(["template", "--problem", "F+lambda", "--formulation", "Reduced", "--multipliers", "Lift",
+                 "--action", "1", "--out", str(out)]) == 0
+    assert "template 11 x 19" in capsys.readouterr().out
+    new = json.loads(out.read_text())
+    assert new["provenance"]["command"] == old["provenance"]["command"]
+    for key in ("basis", "E", "R", "rows", "generators", "pivots", "free", "variables", "chart",
+                "nullspace_generators", "shape", "action"):
+        assert new[key] == old[key], key
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--chart", "0,0"], "expected Chart one of the entries left"),
+    (["--chart", "3,1"], "not in a 3 x 3 matrix"),
+])
+def test_the_template_command_names_a_bad_chart(argv, message, tmp_path, capsys):
+    from driver.cli import main
+    argv = ["template", "--problem", "F+lambda", "--formulation", "Reduced", "--out", str(tmp_path / "t.json")] + argv
+    try:
+        code = main(argv)
+    except SystemExit as exc:                 # argparse's refusal
+        code = exc.code
+    assert code in (1, 2)
+    err = capsys.readouterr().err
+    assert message in err and "back trace" not in err and not (tmp_path / "t.json").exists()
+
+
+def test_an_mp_job_of_a_reduced_solver_reproduces_its_seed():
+    from driver.mpjobs import run_mp_job, template_hash
+    spec = {"kind": "mp", "problem": "F+lambda", "strategy": "reduced", "seed": 3, "count": 30,
+            "template": template_hash("F+lambda", "reduced")}
+    a, b = run_mp_job(spec), run_mp_job(spec)
+    assert a["missed"] == b["missed"] <= 1 and a["log10_err"] == b["log10_err"] and a["shape"] == [11, 19]
+    assert a["strategy"] == "reduced"
+
+
+def test_lambda_e_lambda_defaults_to_its_reduced_solver():
+    assert load_solver("lambda+E+lambda").strategy == "reduced"
+    assert load_solver("E+lambda").strategy == "template" and load_solver("f+E+lambda").strategy == "paper"
+
+
+def test_the_reduced_polynomials_vanish_at_the_truth():
+    """The expansion in v and its collapse to y: the template's equations at the true y are 0."""
+    s = load_solver("lambda+F+lambda", strategy="reduced")
+    tpl, red = s.template, s.template.reduced
+    x1, x2, truth = problem_scenes(tpl, 3, seed=9)
+    L, bad = reduced.linear_forms(tpl, numeric.data_matrix(tpl, x1, x2))
+    P = reduced.polynomials(tpl, L)
+    for b in range(3):
+        F = truth["F"][b] / truth["F"][b][red.chart]
+        y = np.array([F[v[1], v[2]] if v[0] == "x" else truth[s.unknowns[v[1]]][b] for v in red.variables])
+        assert not bad[b] and reduced.residuals(tpl, P[b:b + 1], y[None, None].astype(complex))[0, 0] < 1e-12
