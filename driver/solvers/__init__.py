@@ -171,12 +171,14 @@ class Solver:
             return numeric.solve_chart(tpl, N0 if chart is None else N0 @ chart, NEAR_REAL, refine_all=return_complex)
         M1, M2 = reduced.chart_maps(N_CHARTS)[c]
         Cr = C if c == 0 else numeric.data_matrix(tpl, x1 @ M1.T, x2 @ M2.T)
-        m, _, near = reduced.solve_chart(tpl, Cr, NEAR_REAL, refine_all=return_complex)
+        m, res, near = reduced.solve_chart(tpl, Cr, NEAR_REAL, refine_all=return_complex)
         if c:
             m = m @ reduced.coordinate_map(tpl, M1, M2).T
-        # polished and judged on X_[u] itself, as the null-space solvers' roots
+        # the near-real roots polished and judged on X_[u] itself, as the null-space solvers'
+        # roots; the others by the template's equations
         m = polish.polish(tpl.reduced.model, N0, m, near)
-        return m, polish.residuals(tpl.reduced.model, m), near
+        res[near] = polish.residuals(tpl.reduced.model, m[near])
+        return m, res, near
 
     def _solutions(self, m: np.ndarray, res: np.ndarray, refined: np.ndarray, return_complex: bool,
                    imag_tol: float) -> list[list[dict[str, Any]]]:

@@ -15,6 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .polish import gauss_newton_step
 from .template import ProblemTemplate, monomials
 
 #: elements of the largest intermediate array of one chunk (the chunk of instances shrinks for
@@ -190,12 +191,7 @@ def refine(tpl: ProblemTemplate, polys: list[np.ndarray], gamma: np.ndarray, ste
         f = np.concatenate([mons[d] @ V for d, V in zip(tpl.terms, values)], axis=-1)   # (B, r, G)
         J = np.concatenate([(mons[d - 1] @ D).reshape(f.shape[:-1] + (-1, s))
                             for d, D in zip(tpl.terms, tables)], axis=-2)  # (B, r, G, s)
-        JH = np.conj(np.swapaxes(J, -1, -2))
-        H = JH @ J
-        H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(s)
-        with np.errstate(invalid="ignore", over="ignore"):
-            delta = np.linalg.solve(H, -(JH @ f[..., None]))[..., 0]
-        gamma = gamma + np.where(np.isfinite(delta), delta, 0)
+        gamma = gamma + gauss_newton_step(J, f)
     return gamma
 
 

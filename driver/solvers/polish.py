@@ -82,6 +82,17 @@ def residuals(tb: PolishTables, m: np.ndarray) -> np.ndarray:
     return r.reshape(shape)
 
 
+def gauss_newton_step(J: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """The Gauss-Newton step of residuals f (..., G) with Jacobian J (..., G, s): the normal
+    equations, regularized by 1e-14 of their trace; 0 where the step is not finite."""
+    JH = np.conj(np.swapaxes(J, -1, -2))
+    H = JH @ J
+    H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(H.shape[-1])
+    with np.errstate(invalid="ignore", over="ignore"):
+        delta = np.linalg.solve(H, -(JH @ f[..., None]))[..., 0]
+    return np.where(np.isfinite(delta), delta, 0)
+
+
 def polish(tb: PolishTables, N: np.ndarray, m: np.ndarray, mask: np.ndarray, steps: int = 3) -> np.ndarray:
     """Gauss-Newton steps at the points m (B, r, n) where ``mask`` (B, r): unknowns g~ with m = N g~
     (N (B, n, s+1) orthonormal), the generators and the chart <g~_0, g~> = 1 (g~_0 the start,
@@ -104,13 +115,7 @@ def polish(tb: PolishTables, N: np.ndarray, m: np.ndarray, mask: np.ndarray, ste
             v, G = values_and_gradients(tb, mp)
             J = G @ Np                                                 # (P, G, s+1)
             f = np.concatenate([v, (np.sum(g0 * gp, axis=-1) - 1)[:, None]], axis=-1)
-            J = np.concatenate([J, g0[:, None, :]], axis=1)
-            JH = np.conj(np.swapaxes(J, -1, -2))
-            H = JH @ J
-            H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(H.shape[-1])
-            with np.errstate(invalid="ignore", over="ignore"):
-                delta = np.linalg.solve(H, -(JH @ f[..., None]))[..., 0]
-            gp = gp + np.where(np.isfinite(delta), delta, 0)
+            gp = gp + gauss_newton_step(np.concatenate([J, g0[:, None, :]], axis=1), f)
         g[part] = gp
     out[b, k] = np.einsum("pns,ps->pn", Nb, g)
     return out

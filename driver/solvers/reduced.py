@@ -6,8 +6,8 @@ The k conditions C m = 0 are solved for the pivot coordinates, m_S = R m_W with 
 in v, so the generators are expanded in v exactly as in the null-space runtime
 (:func:`numeric.generator_polynomials`), then collapsed to polynomials in the unknowns y (each
 monomial of v is one of y).  The template is filled, reduced and its action matrix's
-eigenvectors give y at the roots; Gauss-Newton in y with the exact Jacobian refines the near-real
-ones.  Charts are rotations of the two images about their centres: they keep the distortion
+eigenvectors give y at the roots, hence m; :mod:`driver.solvers.polish` refines the near-real
+ones on X_[u] itself.  Charts are rotations of the two images about their centres: they keep the distortion
 model (|x|^2 and K = diag(f, f, 1) are invariant) and so the template's structure, and change
 its numbers.
 """
@@ -23,8 +23,6 @@ from .template import ProblemTemplate
 
 #: a pivot block C_S with condition number above this is singular for the solver
 PIVOT_COND = 1e12
-#: the unknown of a distortion parameter is λ / LAMBDA_SCALE
-LAMBDA_SCALE = 1.0
 
 
 def linear_forms(tpl: ProblemTemplate, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -38,13 +36,10 @@ def linear_forms(tpl: ProblemTemplate, C: np.ndarray) -> tuple[np.ndarray, np.nd
         bad = ~(np.linalg.cond(Cs) < PIVOT_COND)
         Cs = np.where(bad[:, None, None], np.eye(Cs.shape[1]), Cs)
         Rm = -np.linalg.solve(Cs, Cw)
-    # y_λ = λ / LAMBDA_SCALE: a free coordinate λ^e x_b is LAMBDA_SCALE^|e| y_λ^e y_b
-    sw = LAMBDA_SCALE ** np.array([sum(tpl.coordinates[c][2]) for c in red.free], dtype=float)
     L = np.zeros((nb, n + npar + 1, nw + npar + 1))
-    L[:, red.free, np.arange(nw)] = sw
-    L[:, red.pivots, :nw] = Rm * sw
-    L[:, n + np.arange(npar), nw + np.arange(npar)] = LAMBDA_SCALE
-    L[:, n + npar, nw + npar] = 1.0
+    L[:, red.free, np.arange(nw)] = 1.0
+    L[:, red.pivots, :nw] = Rm
+    L[:, n + np.arange(npar + 1), nw + np.arange(npar + 1)] = 1.0
     L[bad] = np.nan
     return L, bad
 
@@ -64,49 +59,18 @@ def _powers(tpl: ProblemTemplate) -> tuple[np.ndarray, int]:
     return Y, int(Y.max(initial=0))
 
 
-def monomials_at(tpl: ProblemTemplate, y: np.ndarray, derivatives: bool = False
-                 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """The monomials of y at the points y (..., s): (..., U), and with ``derivatives`` their
-    partial derivatives (..., U, s)."""
+def monomials_at(tpl: ProblemTemplate, y: np.ndarray) -> np.ndarray:
+    """The monomials of y at the points y (..., s): (..., U)."""
     Y, top = _powers(tpl)
-    s = y.shape[-1]
     pw = y[..., :, None] ** np.arange(top + 1)                          # (..., s, top + 1)
-    per = pw[..., np.arange(s)[None, :], Y]                              # (..., U, s): y_k^(Y_uk)
-    vals = np.prod(per, axis=-1)
-    if not derivatives:
-        return vals, None
-    lower = pw[..., np.arange(s)[None, :], np.maximum(Y - 1, 0)] * Y     # Y_uk y_k^(Y_uk - 1)
-    D = np.empty(vals.shape + (s,), dtype=vals.dtype)
-    for k in range(s):
-        rest = np.prod(np.delete(per, k, axis=-1), axis=-1) if s > 1 else np.ones_like(vals)
-        D[..., k] = lower[..., k] * rest
-    return vals, D
-
-
-def refine(tpl: ProblemTemplate, P: np.ndarray, y: np.ndarray, steps: int = 2) -> np.ndarray:
-    """Gauss-Newton steps on all generators (coefficients P (B, G, U)) at the roots y (B, r, s)."""
-    dtype = float if np.all(y.imag == 0) else complex
-    y = y.real if dtype is float else y
-    Pt = np.swapaxes(P, 1, 2).astype(dtype)                               # (B, U, G)
-    s = y.shape[-1]
-    for _ in range(steps):
-        vals, D = monomials_at(tpl, y, derivatives=True)
-        f = vals @ Pt                                                     # (B, r, G)
-        J = np.einsum("bug,bruk->brgk", Pt, D)
-        JH = np.conj(np.swapaxes(J, -1, -2))
-        H = JH @ J
-        H = H + 1e-14 * np.trace(H, axis1=-2, axis2=-1).real[..., None, None] * np.eye(s)
-        with np.errstate(invalid="ignore", over="ignore"):
-            delta = np.linalg.solve(H, -(JH @ f[..., None]))[..., 0]
-        y = y + np.where(np.isfinite(delta), delta, 0)
-    return y
+    return np.prod(pw[..., np.arange(y.shape[-1])[None, :], Y], axis=-1)
 
 
 def residuals(tpl: ProblemTemplate, P: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Per root y (B, r, s): the largest relative value of a generator, |sum c_u y^u| / sum |c_u y^u|;
     infinite where y is not finite."""
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        vals, _ = monomials_at(tpl, y)
+        vals = monomials_at(tpl, y)
         Pt = np.swapaxes(P, 1, 2)
         r = np.max(np.abs(vals @ Pt) / (np.abs(vals) @ np.abs(Pt) + 1e-300), axis=-1)
     return np.where(np.isfinite(r), r, np.inf)
@@ -119,27 +83,22 @@ def coordinates(tpl: ProblemTemplate, L: np.ndarray, y: np.ndarray) -> np.ndarra
         return np.swapaxes(L[:, :tpl.n, :].astype(complex) @ np.swapaxes(v, 1, 2), 1, 2)
 
 
-def _solve_chunk(tpl: ProblemTemplate, L: np.ndarray, near_real: float, refine_all: bool, refine_y: bool
+def _solve_chunk(tpl: ProblemTemplate, L: np.ndarray, near_real: float, refine_all: bool
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     P = polynomials(tpl, L)
     y = numeric.eigen_stage(tpl, L, [P])
     with np.errstate(invalid="ignore"):
         near = np.all(np.abs(y.imag) <= near_real * (1 + np.abs(y)), axis=-1)
     near = (near | refine_all) & np.all(np.isfinite(y), axis=-1)
-    r = int(near.sum(axis=1).max())
-    if r and refine_y:
-        cols = np.argsort(~near, axis=1, kind="stable")[:, :r]
-        rows = np.arange(L.shape[0])[:, None]
-        y[rows, cols] = refine(tpl, P, y[rows, cols])
     return y, near, residuals(tpl, P, y)
 
 
-def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_all: bool = False,
-                refine_y: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """m (B, |B|, n), residuals (B, |B|) of the template's equations and the mask of the near-real
-    roots (all with ``refine_all``) for data matrices C (B, k, n) (in the chart wanted), refined in y
-    with ``refine_y`` (:func:`driver.solvers.polish` polishes them on X_[u] instead); a singular
-    pivot block or template gives NaN and infinite residuals."""
+def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_all: bool = False
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """m (B, |B|, n), residuals (B, |B|) of the template's equations and the mask of the roots to
+    refine, the near-real ones (all with ``refine_all``), for data matrices C (B, k, n) (in the
+    chart wanted), unrefined: :func:`driver.solvers.polish.polish` refines them on X_[u]; a
+    singular pivot block or template gives NaN and infinite residuals."""
     nb, size = C.shape[0], len(tpl.basis)
     L, bad = linear_forms(tpl, C)
     y = np.full((nb, size, tpl.s), np.nan, dtype=complex)
@@ -151,12 +110,12 @@ def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_al
     for i in range(0, good.size, step):
         idx = good[i:i + step]
         try:
-            y[idx], refined[idx], res[idx] = _solve_chunk(tpl, L[idx], near_real, refine_all, refine_y)
+            y[idx], refined[idx], res[idx] = _solve_chunk(tpl, L[idx], near_real, refine_all)
         except np.linalg.LinAlgError:
             for b in idx:
                 try:
                     y[b:b + 1], refined[b:b + 1], res[b:b + 1] = _solve_chunk(tpl, L[b:b + 1], near_real,
-                                                                              refine_all, refine_y)
+                                                                              refine_all)
                 except np.linalg.LinAlgError:
                     ok[b] = False
     refined &= ok[:, None]
@@ -165,20 +124,15 @@ def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_al
     return m, res, refined
 
 
-#: the images are scaled by this before solving: λ becomes λ / s^2 (for |x| ~ 1 the true λ is
-#: O(1) while some complex solutions have |λ| in the thousands; the template's conditioning
-#: depends on that spread, see the docs of eliminationTemplate's Formulation)
-SCALE = 1.0
-
-
 @lru_cache(maxsize=16)
-def chart_maps(charts: int, scale: float = SCALE) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
-    """Per chart the maps (M1, M2) = s R of the left and right image points (the first: no rotation)."""
+def chart_maps(charts: int) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
+    """Per chart the rotations (R1, R2) of the left and right image points (the first: none).
+    (Scaling the images would change λ's spread but not keep a calibrated side calibrated.)"""
     rng = np.random.default_rng(20263)
-    out = [(scale * np.eye(2), scale * np.eye(2))]
+    out = [(np.eye(2), np.eye(2))]
     for _ in range(charts - 1):
         a, b = rng.uniform(0, 2 * np.pi, size=2)
-        out.append(tuple(scale * np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]]) for t in (a, b)))
+        out.append(tuple(np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]]) for t in (a, b)))
     return tuple(out)
 
 
