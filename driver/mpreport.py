@@ -51,6 +51,12 @@ def _size(t: list[int] | None) -> str:
     return "none found" if not t else f"{t[0]} × {t[1]}"
 
 
+def _public(row: dict[str, Any]) -> str:
+    """The smallest public template, and the public standard-basis one where it is larger."""
+    best, std = row.get("template"), row.get("standard")
+    return _size(best) + (f" (std {_size(std)})" if std and std != best else "")
+
+
 def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any]) -> Path:
     from .solvers import DESCRIPTORS
     lit = json.loads(LITERATURE.read_text())["rows"]
@@ -66,7 +72,9 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "carry it, each λ uniform in [−0.7, 0] — our choice for the problems other than f+E+λ). "
              "Points and solutions are those of the exported template, computed by M2, checked against "
              "Tables 1–2 (✓). Templates: ours (rows × columns, |B| = size of the action matrix) against the "
-             "smallest public one we know of (`tables/literature/`, not from the paper). Time: µs per "
+             "smallest public one we know of and, in brackets, the public one in a standard monomial basis "
+             "(`tables/literature/`, not from the paper). Strategy: template = the null-space formulation, "
+             "reduced = the reduced formulation (`Formulation => \"Reduced\"`), paper = Section 5's solver. Time: µs per "
              "instance of the whole solver (retries in other charts, recovery), on one core, and its ratio "
              "to the numpy floor of the same template size measured in turns in the same job (a batched LU "
              "solve of the square block with |R| right-hand sides plus the |B| × |B| eig). Errors: median "
@@ -82,18 +90,18 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
         ref = paper.get(problem, {})
         if key not in rows:
             if key in wanted:
-                lines.append(f"| {problem} | {strategy} | | | not computed | {_size(lit[problem]['template'])} "
+                lines.append(f"| {problem} | {strategy} | | | not computed | {_public(lit[problem])} "
                              "| | | | | | | | |")
             elif strategy == "template" and f"{problem}/reduced" not in rows:
                 lines.append(f"| {problem} | — | {ref.get('dim_Xu', '')} | {ref.get('deg_Xu', '')} (paper) | "
-                             f"no template yet | {_size(lit[problem]['template'])} | | | | | | | | |")
+                             f"no template yet | {_public(lit[problem])} | | | | | | | | |")
             continue
         r = rows[key]
         ok = lambda ours, theirs: f"{ours} ✓" if ours == theirs else f"{ours} ✗ (paper {theirs})"  # noqa: E731
         unknowns = ", ".join(f"{k} {v:g}" for k, v in r["median_log10_err"].items() if k != "F")
         lines.append(
             f"| {problem} | {strategy} | {ok(r['points'], ref.get('dim_Xu'))} | {ok(r['degree'], ref.get('deg_Xu'))} "
-            f"| {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {_size(lit[problem]['template'])} "
+            f"| {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {_public(lit[problem])} "
             f"| {r['us_per_instance']:.0f} | {r['us_floor']:.0f} | {r['ratio_to_floor']:.2f} "
             f"| {r['median_log10_err']['F']:g} | {unknowns} | {100 * r['missed'] / r['n']:.2f}% "
             f"| {100 * r['unstable'] / r['n']:.2f}% | {r['n']} |")

@@ -221,7 +221,7 @@ def test_the_minimal_sweep_writes_its_table(tmp_path):
               progress=False, only=("problem=F+lambda",), log=lambda *a: None)
     text = (out / "dv-minimal-solvers.md").read_text()
     row = next(line for line in text.splitlines() if line.startswith("| F+lambda | template"))
-    assert "| 8 ✓ | 8 ✓ | 26 × 34, \\|B\\| 8 | 7 × 15 |" in row
+    assert "| 8 ✓ | 8 ✓ | 26 × 34, \\|B\\| 8 | 7 × 15 (std 11 × 19) |" in row
     assert "| E+lambda | template |" in text and "not computed" in text     # selected out: not computed
     assert "**F+lambda/template** (1000 scenes)" in text
 
