@@ -1079,10 +1079,11 @@ Description
     entry the linear form $m_{ij,0}$ in them, a pivot with $e \ne 0$ gives the relation
     $\lambda^e m_{ij,0} - m_{ij,e} = 0$, and the model's ideal (@TO twoViewModel@) in $x$ the
     other equations.  Every solution of this system is a point of $X_{[u]}$ on the
-    conditions and conversely (away from $x_{chart} = 0$), so it has $\deg X_{[u]}$ solutions;
-    the public minimal solvers use this elimination (F+lambda with the unknowns $x_{23}$ and
-    $\lambda$).  E+lambda: 6 correspondences eliminate the six entries of the two undistorted
-    columns, and 3 unknowns remain instead of the null space's 5.
+    conditions and conversely (away from $x_{chart} = 0$), so it has $\deg X_{[u]}$ solutions.
+    The public minimal solvers eliminate the same way (their F+lambda has two unknowns, as
+    here: $x_{33}$ with $x_{23} = 1$, and $\lambda$, against the null space's 3).  E+lambda:
+    6 correspondences eliminate the six entries of the two undistorted columns, and 3 unknowns
+    remain instead of the null space's 5.
   Example
     J = randomInstance(P, Formulation => "Reduced");
     J#"variables"
