@@ -183,3 +183,36 @@ def test_the_reduced_polynomials_vanish_at_the_truth():
         F = truth["F"][b] / truth["F"][b][red.chart]
         y = np.array([F[v[1], v[2]] if v[0] == "x" else truth[s.unknowns[v[1]]][b] for v in red.variables])
         assert not bad[b] and reduced.residuals(tpl, P[b:b + 1], y[None, None].astype(complex))[0, 0] < 1e-12
+
+
+@pytest.mark.parametrize("desc", REDUCED)
+def test_the_columns_the_template_dropped_lie_in_the_span_of_its_e_columns(desc):
+    """eliminationTemplate keeps a column basis of A_E only; filling skips the entries of the
+    dropped columns.  That is sound when, on real data too, every dropped column lies in the span
+    of the kept E columns (then the elimination that kills A_E kills them)."""
+    from driver.solvers.template import _reduced_support
+    tpl = load_solver(desc, strategy="reduced").template
+    d = json.loads(template_path(desc, "reduced").read_text())
+    red = tpl.reduced
+    E = [tuple(c) for c in d["E"]]
+    cols = set(E) | {tuple(c) for c in d["R"] + d["basis"]}
+    support = _reduced_support(d, red, tpl.terms)
+    dropped = sorted({tuple(a + b for a, b in zip(mult, red.ymonomials[u])) for i, mult in d["rows"]
+                      for u in support[i]} - cols)
+    where = {c: j for j, c in enumerate(E + dropped)}
+    x1, x2, _ = problem_scenes(tpl, 3, seed=13)
+    L, _ = reduced.linear_forms(tpl, numeric.data_matrix(tpl, x1, x2))
+    P = reduced.polynomials(tpl, L)
+    for b in range(3):
+        A = np.zeros((len(d["rows"]), len(E) + len(dropped)))
+        for r, (i, mult) in enumerate(d["rows"]):
+            for u in support[i]:
+                c = tuple(a + b2 for a, b2 in zip(mult, red.ymonomials[u]))
+                if c in where:
+                    A[r, where[c]] = P[b, i, u]
+        AE, AD = A[:, :len(E)], A[:, len(E):]
+        AE = AE / np.linalg.norm(AE, axis=0)
+        for j in range(AD.shape[1]):
+            col = AD[:, j] / np.linalg.norm(AD[:, j])
+            resid = col - AE @ np.linalg.lstsq(AE, col, rcond=None)[0]
+            assert np.linalg.norm(resid) < 1e-8, (b, dropped[j], np.linalg.norm(resid))
