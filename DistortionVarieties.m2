@@ -35,7 +35,7 @@ export {
     -- tropical varieties (Section 4.2, Table 4, Theorem 4.4)
     "tropicalFan", "tropicalSummary", "TropicalFan", "tropicalDistortionCheck", "tropicalDegree", "coordinateSymmetries", "Parametrization", "Candidates",
     -- Section 5: the f+E+lambda minimal problem, off-line
-    "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable", "Multipliers", "Formulation", "Eliminate", "Chart",
+    "fELambdaMatrix", "fELambdaGenerators", "fELambdaTemplate", "ActionVariable", "Multipliers", "Formulation", "Eliminate", "Chart", "BasisSelection", "Trials",
     "MinimalProblem", "minimalProblem", "randomInstance", "EliminationTemplate", "eliminationTemplate",
     "UnivariateElimination", "univariateElimination"
     }

@@ -1128,7 +1128,11 @@ Key
   [eliminationTemplate, Formulation]
   [eliminationTemplate, Eliminate]
   [eliminationTemplate, Chart]
+  [eliminationTemplate, BasisSelection]
+  [eliminationTemplate, Trials]
   Multipliers
+  BasisSelection
+  Trials
 Headline
   an elimination template of a minimal problem, by expansion and greedy row removal
 Usage
@@ -1158,6 +1162,13 @@ Inputs
     with {\tt Formulation => "Reduced"}, the entries eliminated (see @TO randomInstance@)
   Chart => Sequence
     with {\tt Formulation => "Reduced"}, the entry set to 1 (see @TO randomInstance@)
+  BasisSelection => String
+    {\tt "Standard"} (the standard monomials of grevlex, the default) or {\tt "Greedy"} (rows
+    removed while some basis of the quotient, chosen among the permissible monomials, still
+    works; see below)
+  Trials => ZZ
+    with {\tt BasisSelection => "Greedy"}, how many more removal passes in random orders (the
+    smallest template is kept); default 0
 Outputs
   :EliminationTemplate
 Description
@@ -1191,6 +1202,21 @@ Description
   Example
     R = eliminationTemplate(minimalProblem "F+lambda", Formulation => "Reduced", Multipliers => "Lift")
     (R#"instance")#"variables"
+  Text
+    The basis need not be the standard monomials (Larsson et al. 2018; Martyushev et al. 2022's
+    smallest templates use other bases).  With {\tt BasisSelection => "Greedy"} the rows start
+    from those found and every product up to one degree more (or {\tt Degree}), and are removed,
+    the largest products first, while a basis exists: for the rows kept, the permissible monomials
+    $P$ (those $m$ with $g_a m$ a column) are cut until, with the columns eliminated in the order
+    $E' | R' = g_a P \setminus P | P$ ($P$ by decreasing degree, 1 and the variables last),
+    every column of $R'$ is a pivot and exactly $\deg X_{[u]}$ columns of $P$ are not; those are
+    the basis $B$.  Then $g_a b$ reduces to $B$ for every $b \in B$, and $B$ is checked to be a
+    basis of the quotient and to contain 1 and the variables, which the solver's eigenvectors are
+    read on.  For F+lambda and E+lambda in the reduced formulation this gives $7 \times 15$ and
+    $14 \times 40$, the sizes of the smallest public templates.
+  Example
+    G = eliminationTemplate(minimalProblem "F+lambda", Formulation => "Reduced", Multipliers => "Lift", BasisSelection => "Greedy")
+    G#"basis"
 SeeAlso
   EliminationTemplate
   minimalProblem

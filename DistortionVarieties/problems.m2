@@ -159,7 +159,8 @@ reducedInstance = (fn, P, C, elim, chartEntry) -> (
 EliminationTemplate = new Type of HashTable
 EliminationTemplate.synonym = "elimination template"
 net EliminationTemplate := T -> net(T#"descriptor" | ": template " | toString T#"shape"#0 | " x " | toString T#"shape"#1
-    | ", " | toString(#T#"basis") | " standard monomials, action g_" | toString T#"action"
+    | ", " | toString(#T#"basis") | (if T#?"basisSelection" and T#"basisSelection" == "Greedy" then " basis monomials (greedy)"
+        else " standard monomials") | ", action g_" | toString T#"action"
     | ", expansion degree " | toString T#"expansion")
 
 -- one coefficients call for all rows (one call per row, and concatenating them, cost 100x more);
@@ -171,13 +172,17 @@ templateMatrix = (F, rows, cols) -> (
 
 eliminationTemplate = method(Options => {RandomSeed => 1, CoefficientRing => ZZ/30011, ActionVariable => null,
     Degree => null, Strategy => "RankProfile", Multipliers => "Full", Formulation => "NullSpace", Eliminate => null,
-    Chart => null})
+    Chart => null, BasisSelection => "Standard", Trials => 0})
 eliminationTemplate MinimalProblem := EliminationTemplate => o -> P -> (
     fn := "eliminationTemplate";
     if not member(o.Strategy, {"RankProfile", "Greedy", "None"}) then
         error(fn | ": unknown Strategy " | toString o.Strategy | "; expected \"RankProfile\", \"Greedy\" or \"None\"");
     if not member(o.Multipliers, {"Full", "Lift"}) then
         error(fn | ": unknown Multipliers " | toString o.Multipliers | "; expected \"Full\" or \"Lift\"");
+    if not member(o.BasisSelection, {"Standard", "Greedy"}) then
+        error(fn | ": unknown BasisSelection " | toString o.BasisSelection | "; expected \"Standard\" or \"Greedy\"");
+    if not (instance(o.Trials, ZZ) and o.Trials >= 0) then
+        error(fn | ": expected Trials a nonnegative integer, got " | toString o.Trials);
     inst := randomInstance(P, RandomSeed => o.RandomSeed, CoefficientRing => o.CoefficientRing,
         Formulation => o.Formulation, Eliminate => o.Eliminate, Chart => o.Chart);
     -- the generators by degree, in the order of mingens over QQ within a degree (so that an
@@ -240,6 +245,21 @@ templateOf = (fn, F, deg, o) -> (
     if found === null then error(fn | ": no expansion up to total degree " | toString last Ds | " reduces R to B");
     (D, t) := found;
     (mons, E0, rows, A, eCols, reduces) := t;
+    nStart := #rows;
+    if o.BasisSelection == "Greedy" then (
+        -- the rows found, and every product up to one degree more (or Degree), reduced greedily
+        -- with the basis chosen anew at each step (greedyBasis)
+        Dg := if o.Degree =!= null then o.Degree else D + 1;
+        start := unique(rows | flatten apply(#F, i -> apply(flatten entries basis(0, Dg - degs#i, T), mu -> (i, mu))));
+        nStart = #start;
+        (rows, B, R) = greedyBasis(fn, F, J, a, deg, start, o.Trials);
+        Bset = set B; nR = #R;
+        mons = unique flatten apply(rows, r -> flatten entries monomials(r#1 * F#(r#0)));
+        E0 = select(mons, m -> not Bset#?m and not member(m, R));
+        A = templateMatrix(F, rows, E0 | R | B);
+        eCols = toList(0 ..< #E0);
+        reduces = ks -> (As := A^ks; rank As_(toList(0 ..< #E0 + nR)) == rank As_eCols + nR);
+        D = max apply(rows, r -> first degree(r#1 * F#(r#0))));
     keep := set toList(0 ..< #rows);
     drop' := block -> (
         trial := sort toList(keep - set block);
@@ -262,10 +282,80 @@ templateOf = (fn, F, deg, o) -> (
     Ak = Ak_(used | toList(#E0 ..< #E0 + nR + #B));
     hashTable {
         "polynomials" => F, "degrees" => degs,
-        "basis" => B, "action" => a, "R" => R, "E" => E, "expansion" => D,
-        "rows" => apply(keep, k -> rows#k), "fullRows" => #rows, "monomials" => #mons,
+        "basis" => B, "basisSelection" => o.BasisSelection, "action" => a, "R" => R, "E" => E, "expansion" => D,
+        "rows" => apply(keep, k -> rows#k), "fullRows" => nStart, "monomials" => #mons,
         "template" => Ak, "rankE" => rank Ak_(toList(0 ..< #E)),
         "shape" => (#keep, #E + nR + #B)})
+
+-- a basis other than the standard monomials (Larsson et al. 2018's basis selection, with the
+-- greedy row removal of Martyushev et al. 2022): for rows K the permissible monomials P (g_a m a
+-- column) are cut until, with the columns eliminated in the order E' | R' = g_a P - P | P (P by
+-- decreasing degree, 1 and the variables last), every column of R' is a pivot and the non-pivot
+-- columns of P are deg X_[u] many: they are the basis B, each g_a b reduces to B, and B must
+-- hold 1 and the variables (the solver reads the roots off them) and be a basis of T/J.  Rows
+-- are removed while such a B exists, the largest products first (Trials more passes in random
+-- orders, the smallest kept).  Returns (rows, B, R = g_a B - B).
+greedyBasis = (fn, F, J, a, deg, start, trials) -> (
+    T := ring J;
+    kk := coefficientRing T;
+    G := gb J;
+    prods := apply(start, r -> r#1 * F#(r#0));
+    allm := rsort unique flatten apply(prods, p -> flatten entries monomials p);
+    idx := hashTable apply(#allm, j -> (allm#j, j));
+    A := mutableMatrix(lift(transpose last coefficients(matrix{prods}, Monomials => allm), kk), Dense => true);
+    supp := apply(prods, p -> apply(flatten entries monomials p, m -> idx#m));
+    gv := T_(a - 1);
+    up := apply(allm, m -> if idx#?(gv * m) then idx#(gv * m) else -1);
+    dg := apply(allm, m -> first degree m);
+    req := apply({1_T} | gens T, m -> if idx#?m then idx#m else -1);
+    if any(req, j -> j < 0) then error(fn | ": the expansion does not contain 1 and the variables");
+    reqSet := set req;
+    test := K -> (
+        Ms := sort unique flatten apply(K, k -> supp#k);
+        Mset := set Ms;
+        Pm := select(Ms, m -> up#m >= 0 and Mset#?(up#m));
+        AK := submatrix(A, K, );
+        nonp := {};
+        while true do (
+            if not all(req, r -> member(r, Pm)) then return null;
+            Pset := set Pm;
+            Rp := toList(set apply(Pm, m -> up#m) - Pset);
+            Ep := toList(Mset - Pset - set Rp);
+            cols := Ep | Rp | sort(Pm, m -> (if reqSet#?m then 1 else 0, -dg#m, m));
+            prof := set columnRankProfile submatrix(AK, , cols);
+            nonp = apply(select(toList(#Ep ..< #cols), j -> not prof#?j), j -> (j, cols#j));
+            bad := set apply(select(nonp, jm -> jm#0 < #Ep + #Rp), last);
+            -- an R' column that does not reduce: its preimages leave P; more candidates than
+            -- deg X_[u]: the surplus, largest first and never 1 or a variable, leaves P
+            if #bad > 0 then Pm = select(Pm, m -> not bad#?(up#m))
+            else if #nonp > deg then (
+                ex := select(apply(nonp, last), m -> not reqSet#?m);
+                if #ex == 0 then return null;
+                drop' := set take(ex, #nonp - deg);
+                Pm = select(Pm, m -> not drop'#?m))
+            else break);
+        if #nonp != deg then return null;
+        Bs := set apply(nonp, last);
+        if not all(req, r -> Bs#?r) then return null;
+        if rank last coefficients(matrix{apply(keys Bs, b -> allm#b)} % G) < deg then return null;
+        (keys Bs, #Ms));
+    K0 := toList(0 ..< #start);
+    r0 := test K0;
+    if r0 === null then error(fn | ": the expansion admits no basis for the action variable g_" | toString a
+        | "; try a larger Degree or another ActionVariable");
+    best := null;
+    for trial from 0 to trials do (
+        K := K0; r := r0;
+        ord := if trial == 0 then sort(K0, k -> (-first degree prods#k, -start#k#0, -k))
+            else (w := hashTable apply(K0, k -> (k, random 1.0)); sort(K0, k -> (2 * w#k - first degree prods#k, -k)));
+        for pass from 1 to 2 do for k in ord do if member(k, K) then (
+            K' := delete(k, K);
+            r' := test K';
+            if r' =!= null then (K = K'; r = r'));
+        if best === null or #K * r#1 < best#0 then best = (#K * r#1, K, r));
+    (K, r) := (best#1, best#2);
+    B := rsort apply(r#0, b -> allm#b);
+    (apply(K, k -> start#k), B, sort toList(set apply(B, b -> gv * b) - set B)))
 
 -- the hidden-variable reading of a one-parameter problem: the coordinates' relations
 -- m_(i,j,e) = lambda^e m_(i,j,0) are linear in g~ for fixed lambda; when s of them determine

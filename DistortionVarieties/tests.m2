@@ -410,6 +410,29 @@ assert(try (randomInstance(P, Formulation => "Reduced", Eliminate => {(3,3)}); f
 assert(try (randomInstance(P, Formulation => "Reduced", Eliminate => {(0,2), (1,2), (2,2), (0,0), (0,1), (1,0)}); false) else true);
 ///
 
+-- the greedy basis selection: F+lambda's reduced template at the smallest public size, 7 x 15,
+-- and the action matrix it gives has the characteristic polynomial of g_a on the quotient
+TEST ///
+P = minimalProblem "F+lambda";
+T = eliminationTemplate(P, Formulation => "Reduced", Multipliers => "Lift", BasisSelection => "Greedy");
+assert(T#"shape" == (7, 15) and #T#"basis" == 8 and T#"basisSelection" == "Greedy");
+S = ring first T#"polynomials"; J = ideal T#"polynomials"; B = T#"basis"; R = T#"R"; E = T#"E";
+assert(member(1_S, B) and all(gens S, v -> member(v, B)) and set B =!= set apply(flatten entries basis(S / J), b -> lift(b, S)));
+A = T#"template"; nE = #E; nR = #R; kk = coefficientRing S;
+assert(numrows A == nE + nR and rank A_(toList(0 ..< nE + nR)) == nE + nR);
+-- normal forms of R in B from the template, then the action matrix of g_a on B
+NF = -(inverse A_(toList(0 ..< nE + nR)))^(toList(nE ..< nE + nR)) * A_(toList(nE + nR ..< numcols A));
+ga = S_(T#"action" - 1);
+M = matrix apply(B, b -> (c := ga * b; if member(c, B) then apply(B, b' -> if b' == c then 1_kk else 0_kk)
+    else flatten entries NF^{position(R, r -> r == c)}));
+-- the same map on the quotient, by M2's normal forms in the basis B
+Q = S / J; NFB = lift(last coefficients(matrix{apply(B, b -> sub(ga * b, Q))}, Monomials => apply(flatten entries basis Q, b -> b)), kk);
+CB = lift(last coefficients(matrix{apply(B, b -> sub(b, Q))}, Monomials => apply(flatten entries basis Q, b -> b)), kk);
+assert(M * transpose CB == transpose NFB);
+assert(try (eliminationTemplate(P, BasisSelection => "Best"); false) else true);
+assert(try (eliminationTemplate(P, BasisSelection => "Greedy", Trials => -1); false) else true);
+///
+
 -- the eliminant in lambda: F+lambda (degree 8, the determinant) and lambda+F+lambda (16); problems
 -- with two parameters or too few relations are refused
 TEST ///

@@ -55,6 +55,17 @@ def positive(text: str) -> int:
     return value
 
 
+def nonnegative(text: str) -> int:
+    """argparse type: an integer >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be at least 0, got {text!r}")
+    return value
+
+
 def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:
     p.add_argument("--paper", choices=PAPER_NAMES, default="dv", help="which paper (default: dv)")
     p.add_argument("--sweep", choices=SWEEP_PARTS, default=None,
@@ -199,9 +210,13 @@ def _problem_template(args: argparse.Namespace) -> int:
         raise DriverError(f"unknown minimal problem {args.problem!r}; expected one of {', '.join(DESCRIPTORS)}")
     spec = {"descriptor": d, "seed": args.seed, "prime": args.prime, "action": args.action,
             "degree": args.degree, "strategy": args.strategy, "multipliers": args.multipliers,
-            "formulation": args.formulation, "chart": args.chart}
+            "formulation": args.formulation, "chart": args.chart, "basis_selection": args.basis_selection,
+            "trials": args.trials}
     out = run_script("problem_template.m2", spec, timeout=args.timeout)
-    target = Path(args.out) if args.out else template_path(d, "reduced" if args.formulation == "Reduced" else "template")
+    if args.basis_selection == "Greedy" and args.formulation != "Reduced" and args.out is None:
+        raise DriverError("--basis-selection Greedy with the null-space formulation has no default file; give --out")
+    strategy = "template" if args.formulation != "Reduced" else "greedy" if args.basis_selection == "Greedy" else "reduced"
+    target = Path(args.out) if args.out else template_path(d, strategy)
     target.parent.mkdir(parents=True, exist_ok=True)
     target.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
     load_template.cache_clear()
@@ -282,6 +297,11 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--chart", type=_entry, default=None,
                    help="with --formulation Reduced: the entry i,j (from 0) of x set to 1 (default: one with the "
                         "fewest coordinates)")
+    t.add_argument("--basis-selection", choices=["Standard", "Greedy"], default="Standard",
+                   help="with --problem: the standard monomials as basis (Standard, the default), or rows removed "
+                        "greedily with the basis chosen among the permissible monomials at each step (Greedy)")
+    t.add_argument("--trials", type=nonnegative, default=0,
+                   help="with --basis-selection Greedy: further removal passes in random orders (default 0)")
     t.add_argument("--out", default=None, help="output file (default: driver/data/f_e_lambda_template.json, or "
                                                "driver/data/templates/DESC.json with --problem)")
     t.add_argument("--timeout", type=seconds, default=600.0)

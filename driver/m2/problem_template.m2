@@ -27,7 +27,8 @@ T = eliminationTemplate(P, RandomSeed => seed, CoefficientRing => ZZ/p, ActionVa
     Degree => opt("degree", null), Strategy => opt("strategy", "RankProfile"),
     Multipliers => opt("multipliers", "Full"), Formulation => formulation,
     Eliminate => (e := opt("eliminate", null); if e === null then null else apply(e, toSequence)),
-    Chart => (c := opt("chart", null); if c === null then null else toSequence c));
+    Chart => (c := opt("chart", null); if c === null then null else toSequence c),
+    BasisSelection => opt("basis_selection", "Standard"), Trials => opt("trials", 0));
 inst = T#"instance";
 -- the reduced formulation: its generators are polynomials in (m, lambda, one), homogeneous
 reduced = if formulation == "Reduced" then new HashTable from {
@@ -51,6 +52,7 @@ result = merge(reduced, new HashTable from {
     "generators" => apply(T#"generators", terms'),
     "degrees" => T#"degrees",
     "basis" => apply(T#"basis", expo),
+    "basis_selection" => T#"basisSelection",
     "action" => T#"action",
     "R" => apply(T#"R", expo),
     "E" => apply(T#"E", expo),
@@ -65,6 +67,7 @@ result = merge(reduced, new HashTable from {
             | concatenate apply({("--formulation", "formulation", "NullSpace"), ("--chart", "chart", null),
                 ("--strategy", "strategy", "RankProfile"),
                 ("--multipliers", "multipliers", "Full"),
+                ("--basis-selection", "basis_selection", "Standard"), ("--trials", "trials", 0),
                 ("--action", "action", null),
                 ("--degree", "degree", null), ("--seed", "seed", 1), ("--prime", "prime", 30011)},
                 q -> (v := opt(q#1, q#2); if v === q#2 then "" else " " | q#0 | " "
@@ -72,6 +75,7 @@ result = merge(reduced, new HashTable from {
             | " (M2 --script driver/m2/problem_template.m2 SPEC OUT)",
         "m2_version" => version#"VERSION", "seed" => seed, "prime" => p,
         "strategy" => opt("strategy", "RankProfile"), "multipliers" => opt("multipliers", "Full"),
+        "basis_selection" => opt("basis_selection", "Standard"), "trials" => opt("trials", 0),
         "formulation" => formulation,
         "date" => replace("\n", "", get "!date -u '+%Y-%m-%d %H:%M UTC'"),
         "ms" => round(1000 * (cpuTime() - t0))}}, last);
