@@ -1,7 +1,7 @@
 """Numpy jobs: every minimal problem of DV Tables 1-2 solved on random scenes (driver.solvers).
 
 A job ``{"kind": "mp", "problem": "E+flambda", "seed": s, "count": n}`` (optionally
-``"strategy"``: "template", "reduced", or "paper" for f+E+λ) draws n noise-free scenes of the problem
+``"strategy"``: "template", "reduced", "greedy", or "paper" for f+E+λ) draws n noise-free scenes of the problem
 (driver.solvers.scenes) from seed s, solves them, and returns: the number of instances whose
 true solution is missed (no real solution within RELATIVE_TOL of F and of every unknown),
 failed (degenerate data or singular template) and unstable ones, the histogram of the number of
@@ -39,8 +39,8 @@ def check_mp_spec(spec: dict[str, Any]) -> None:
     if spec["count"] < 1:
         raise DriverError(f"mp job: count must be positive, got {spec['count']}")
     st = spec.get("strategy", "template")
-    if "template" in spec and st not in ("template", "reduced"):
-        raise DriverError("mp job: a template hash goes with strategy 'template' or 'reduced' only")
+    if "template" in spec and st == "paper":
+        raise DriverError("mp job: a template hash goes with a strategy of an exported template, not 'paper'")
     if "template" in spec and spec["template"] != template_hash(spec["problem"], st):
         raise DriverError(f"mp job: the template of {spec['problem']} is not the one the spec names "
                           f"({spec['template']!r}; the file now has {template_hash(spec['problem'], st)!r})")

@@ -59,6 +59,7 @@ def _public(row: dict[str, Any]) -> str:
 
 def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any]) -> Path:
     from .solvers import DESCRIPTORS
+    from .solvers.template import SUFFIX
     lit = json.loads(LITERATURE.read_text())["rows"]
     paper = {r["key"]: r["cells"] for t in ("dv-table1.json", "dv-table2.json")
              for r in json.loads((PAPER_DIR / t).read_text())["rows"]}
@@ -74,7 +75,8 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "Tables 1–2 (✓). Templates: ours (rows × columns, |B| = size of the action matrix) against the "
              "smallest public one we know of and, in brackets, the public one in a standard monomial basis "
              "(`tables/literature/`, not from the paper). Strategy: template = the null-space formulation, "
-             "reduced = the reduced formulation (`Formulation => \"Reduced\"`), paper = Section 5's solver. Time: µs per "
+             "reduced = the reduced formulation (`Formulation => \"Reduced\"`), greedy = the same with the basis chosen "
+             "by greedy row removal (`BasisSelection => \"Greedy\"`), paper = Section 5's solver. Time: µs per "
              "instance of the whole solver (retries in other charts, recovery), on one core, and its ratio "
              "to the numpy floor of the same template size measured in turns in the same job (a batched LU "
              "solve of the square block with |R| right-hand sides plus the |B| × |B| eig). Errors: median "
@@ -84,7 +86,7 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "| problem | strategy | points | solutions | template | public | µs / instance | floor µs | ratio "
              "| log10 err F | log10 err unknowns | missed | unstable | scenes |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    order = [f"f+E+lambda/paper"] + [f"{d}/{st}" for d in DESCRIPTORS for st in ("template", "reduced")]
+    order = [f"f+E+lambda/paper"] + [f"{d}/{st}" for d in DESCRIPTORS for st in SUFFIX]
     for key in order:
         problem, strategy = key.split("/")
         ref = paper.get(problem, {})

@@ -112,7 +112,7 @@ def test_polishing_converges_quadratically_and_judges_as_the_null_space_residual
 
 def test_a_problem_without_a_reduced_template_is_refused():
     missing = [d for d in DESCRIPTORS if d not in REDUCED]
-    with pytest.raises(SolverInputError, match="no template of the reduced formulation"):
+    with pytest.raises(SolverInputError, match="has no template for strategy 'reduced'"):
         load_solver(missing[0], strategy="reduced")
 
 
@@ -167,8 +167,8 @@ def test_an_mp_job_of_a_reduced_solver_reproduces_its_seed():
     assert a["strategy"] == "reduced"
 
 
-def test_lambda_e_lambda_defaults_to_its_reduced_solver():
-    assert load_solver("lambda+E+lambda").strategy == "reduced"
+def test_lambda_e_lambda_and_lambda_f_lambda_default_to_their_reduced_solvers():
+    assert load_solver("lambda+E+lambda").strategy == "reduced" and load_solver("lambda+F+lambda").strategy == "reduced"
     assert load_solver("E+lambda").strategy == "template" and load_solver("f+E+lambda").strategy == "paper"
 
 
@@ -185,14 +185,15 @@ def test_the_reduced_polynomials_vanish_at_the_truth():
         assert not bad[b] and reduced.residuals(tpl, P[b:b + 1], y[None, None].astype(complex))[0, 0] < 1e-12
 
 
-@pytest.mark.parametrize("desc", REDUCED)
-def test_the_columns_the_template_dropped_lie_in_the_span_of_its_e_columns(desc):
+@pytest.mark.parametrize("desc, strategy", [(d, st) for st in ("reduced", "greedy") for d in DESCRIPTORS
+                                            if template_path(d, st).exists()])
+def test_the_columns_the_template_dropped_lie_in_the_span_of_its_e_columns(desc, strategy):
     """eliminationTemplate keeps a column basis of A_E only; filling skips the entries of the
     dropped columns.  That is sound when, on real data too, every dropped column lies in the span
     of the kept E columns (then the elimination that kills A_E kills them)."""
     from driver.solvers.template import _reduced_support
-    tpl = load_solver(desc, strategy="reduced").template
-    d = json.loads(template_path(desc, "reduced").read_text())
+    tpl = load_solver(desc, strategy=strategy).template
+    d = json.loads(template_path(desc, strategy).read_text())
     red = tpl.reduced
     E = [tuple(c) for c in d["E"]]
     cols = set(E) | {tuple(c) for c in d["R"] + d["basis"]}

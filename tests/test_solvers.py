@@ -195,7 +195,7 @@ def test_an_mp_job_counts_what_it_solved_and_reproduces_its_seed():
     ({"kind": "mp", "problem": "F+lambda", "seed": "1", "count": 3}, "must be int"),
     ({"kind": "mp", "problem": "F+lambda", "seed": 1, "count": 3, "template": "0123"}, "not the one the spec names"),
     ({"kind": "mp", "problem": "f+E+lambda", "seed": 1, "count": 3, "strategy": "paper", "template": "0123"},
-     "strategy 'template' or 'reduced' only"),
+     "not 'paper'"),
 ])
 def test_bad_mp_specs_are_refused(spec, message):
     from driver.errors import DriverError
@@ -268,7 +268,7 @@ def _terms_at(tpl, m):
 @pytest.mark.parametrize("desc", ["E+flambda", "lambda+F+lambda"])
 def test_generator_polynomials_jacobian_and_residuals_agree_with_the_terms_in_m(desc):
     from driver.solvers import numeric
-    tpl = load_solver(desc).template
+    tpl = load_solver(desc, strategy="template").template
     rng = np.random.default_rng(3)
     N = rng.normal(size=(2, tpl.n, tpl.s + 1))
     g = rng.normal(size=(2, 5, tpl.s)) + 1j * rng.normal(size=(2, 5, tpl.s))

@@ -24,11 +24,11 @@ LARGE_COLUMNS = 2000
 
 def solver_rows() -> list[tuple[str, str]]:
     """(problem, strategy) of every solver with a template: the thirteen problems by the general
-    template runtime, those with a reduced formulation's template by it too, and f+E+λ also by
-    the paper's solver."""
+    template runtime, those with a reduced formulation's template (standard or greedy basis) by
+    it too, and f+E+λ also by the paper's solver."""
     from ..solvers import DESCRIPTORS
-    from ..solvers.template import template_path
-    rows = [(d, st) for d in DESCRIPTORS for st in ("template", "reduced") if template_path(d, st).exists()]
+    from ..solvers.template import SUFFIX, template_path
+    rows = [(d, st) for d in DESCRIPTORS for st in SUFFIX if template_path(d, st).exists()]
     return [("f+E+lambda", "paper")] + rows
 
 

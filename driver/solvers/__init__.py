@@ -18,7 +18,8 @@ DistortionVarieties, exported to ``driver/data/templates/``, run by the numpy ru
 :mod:`driver.solvers.numeric`); some have ``"reduced"`` (the template of its reduced formulation,
 ``Formulation => "Reduced"``: the unknowns are the entries of x the linear conditions leave and
 the parameters; :mod:`driver.solvers.reduced`, its roots polished on X_[u] by
-:mod:`driver.solvers.polish`); f+E+λ has also ``"paper"`` (Section 5's 103 x 126 template with
+:mod:`driver.solvers.polish`); some have ``"greedy"`` (the same formulation with a basis chosen by
+greedy row removal, ``BasisSelection => "Greedy"``: the smallest templates); f+E+λ has also ``"paper"`` (Section 5's 103 x 126 template with
 its compiled kernel, :func:`driver.minimal.solve_f_e_lambda`), its default until the general
 one measures better.
 """
@@ -45,10 +46,10 @@ __all__ = ["DEFAULT_STRATEGY", "DESCRIPTORS", "STRATEGIES", "Solver", "SolverInp
 DESCRIPTORS = ("F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+lambda", "lambda+E+lambda", "E+flambda",
                "f+E+lambda", "lambdaf+E+flambda", "lambda1+E+lambda2", "f+E+flambda", "lambda+E+flambda",
                "lambda1f+E+flambda2", "lambda1+E+flambda2")
-STRATEGIES = ("template", "reduced", "paper")
+STRATEGIES = ("template", "reduced", "greedy", "paper")
 #: the default strategy where it is not "template": the solver measured best on the problem
 #: (tables/reproduced/dv-minimal-solvers.md; f+E+λ keeps Section 5's until one measures better)
-DEFAULT_STRATEGY = {"f+E+lambda": "paper", "lambda+E+lambda": "reduced"}
+DEFAULT_STRATEGY = {"f+E+lambda": "paper", "lambda+F+lambda": "reduced", "lambda+E+lambda": "reduced"}
 
 
 class SolverInputError(ValueError):
@@ -215,7 +216,8 @@ class Solver:
 def load_solver(descriptor: str, strategy: str | None = None, template: str | None = None) -> Solver:
     """The solver of one of :data:`DESCRIPTORS` (λ may be written λ).  ``strategy``: "template"
     (the null-space formulation's template), "reduced" (the reduced formulation's, where one is
-    exported) or "paper" (f+E+λ only); the default is :data:`DEFAULT_STRATEGY`'s, else "template".
+    exported), "greedy" (the reduced formulation's with a greedy basis, where one is exported) or
+    "paper" (f+E+λ only); the default is :data:`DEFAULT_STRATEGY`'s, else "template".
     ``template``: another template file of the same problem (its formulation is the file's)."""
     d = normalize(descriptor)
     if d not in DESCRIPTORS:
@@ -225,10 +227,12 @@ def load_solver(descriptor: str, strategy: str | None = None, template: str | No
         raise SolverInputError(f"unknown strategy {strategy!r}; expected one of {', '.join(STRATEGIES)}")
     if strategy == "paper" and d != "f+E+lambda":
         raise SolverInputError(f"strategy 'paper' exists for f+E+lambda only (Section 5), not {d}")
-    if strategy == "reduced" and template is None and not template_path(d, "reduced").exists():
-        raise SolverInputError(f"{d} has no template of the reduced formulation (python3 -m driver template "
-                               f"--problem {d} --formulation Reduced --multipliers Lift writes one)")
-    path = template or str(template_path(d, "reduced" if strategy == "reduced" else "template"))
+    if strategy in ("reduced", "greedy") and template is None and not template_path(d, strategy).exists():
+        basis = " --basis-selection Greedy" if strategy == "greedy" else ""
+        raise SolverInputError(f"{d} has no template for strategy {strategy!r} (python3 -m driver template "
+                               f"--problem {d} --formulation Reduced --multipliers Lift{basis} writes one)")
+    # the paper's solver keeps its own template; the general one's file gives the problem's data
+    path = template or str(template_path(d, "template" if strategy == "paper" else strategy))
     try:
         tpl = load_template(str(path))
     except TemplateError as exc:

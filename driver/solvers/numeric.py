@@ -12,6 +12,7 @@ module ``driver.felnumpy`` is the same for one template, tuned; this one is gene
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Callable
 
 import numpy as np
 
@@ -219,31 +220,42 @@ def _solve_chunk(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_a
     return gamma, near, residuals(tpl, N, polys, gamma)
 
 
+def chunked(solve: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]], data: np.ndarray,
+            ok: np.ndarray, step: int, size: int, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``solve`` (roots (b, size, s), refined mask, residuals) over the instances of ``data`` where
+    ``ok``, ``step`` at a time; a chunk with a singular template (LinAlgError) is solved one by one
+    and the singular instances get NaN roots, infinite residuals and ok False."""
+    nb = data.shape[0]
+    roots = np.full((nb, size, s), np.nan, dtype=complex)
+    refined = np.zeros((nb, size), dtype=bool)
+    res = np.full((nb, size), np.inf)
+    ok = ok.copy()
+    good = np.flatnonzero(ok)
+    for i in range(0, good.size, step):
+        idx = good[i:i + step]
+        try:
+            roots[idx], refined[idx], res[idx] = solve(data[idx])
+        except np.linalg.LinAlgError:
+            for b in idx:
+                try:
+                    roots[b:b + 1], refined[b:b + 1], res[b:b + 1] = solve(data[b:b + 1])
+                except np.linalg.LinAlgError:
+                    ok[b] = False
+    refined &= ok[:, None]
+    res[~ok] = np.inf
+    return roots, refined, res, ok
+
+
 def solve_chart(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_all: bool = False
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """m (B, |B|, n), residuals (B, |B|) and the mask of refined roots for instances with null-space
     bases N (B, n, s+1) (already in the chart wanted).  An instance whose template is singular
     gets NaN and infinite residuals.  Roots with |Im g| <= near_real (1 + |g|) (all with
     ``refine_all``) are refined."""
-    nb, size = N.shape[0], len(tpl.basis)
-    gamma = np.full((nb, size, tpl.s), np.nan, dtype=complex)
-    refined = np.zeros((nb, size), dtype=bool)
-    res = np.full((nb, size), np.inf)
-    ok = np.ones(nb, dtype=bool)
-    step = chunk_size(tpl)
-    for i in range(0, nb, step):
-        sl = slice(i, min(i + step, nb))
-        try:
-            gamma[sl], refined[sl], res[sl] = _solve_chunk(tpl, N[sl], near_real, refine_all)
-        except np.linalg.LinAlgError:        # a singular template in the chunk: one by one
-            for b in range(sl.start, sl.stop):
-                try:
-                    gamma[b:b + 1], refined[b:b + 1], res[b:b + 1] = _solve_chunk(tpl, N[b:b + 1], near_real,
-                                                                                  refine_all)
-                except np.linalg.LinAlgError:
-                    ok[b] = False
-    refined &= ok[:, None]
+    nb = N.shape[0]
+    gamma, refined, res, ok = chunked(lambda X: _solve_chunk(tpl, X, near_real, refine_all), N,
+                                      np.ones(nb, dtype=bool), chunk_size(tpl), len(tpl.basis), tpl.s)
     gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
     m = np.swapaxes(N.astype(complex) @ np.swapaxes(gt, 1, 2), 1, 2)
-    m[~ok], res[~ok] = np.nan, np.inf
+    m[~ok] = np.nan
     return m, res, refined

@@ -99,28 +99,11 @@ def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_al
     refine, the near-real ones (all with ``refine_all``), for data matrices C (B, k, n) (in the
     chart wanted), unrefined: :func:`driver.solvers.polish.polish` refines them on X_[u]; a
     singular pivot block or template gives NaN and infinite residuals."""
-    nb, size = C.shape[0], len(tpl.basis)
     L, bad = linear_forms(tpl, C)
-    y = np.full((nb, size, tpl.s), np.nan, dtype=complex)
-    refined = np.zeros((nb, size), dtype=bool)
-    res = np.full((nb, size), np.inf)
-    ok = ~bad
-    step = numeric.chunk_size(tpl)
-    good = np.flatnonzero(ok)
-    for i in range(0, good.size, step):
-        idx = good[i:i + step]
-        try:
-            y[idx], refined[idx], res[idx] = _solve_chunk(tpl, L[idx], near_real, refine_all)
-        except np.linalg.LinAlgError:
-            for b in idx:
-                try:
-                    y[b:b + 1], refined[b:b + 1], res[b:b + 1] = _solve_chunk(tpl, L[b:b + 1], near_real,
-                                                                              refine_all)
-                except np.linalg.LinAlgError:
-                    ok[b] = False
-    refined &= ok[:, None]
+    y, refined, res, ok = numeric.chunked(lambda X: _solve_chunk(tpl, X, near_real, refine_all), L, ~bad,
+                                          numeric.chunk_size(tpl), len(tpl.basis), tpl.s)
     m = coordinates(tpl, np.where(ok[:, None, None], L, 0.0), y)
-    m[~ok], res[~ok] = np.nan, np.inf
+    m[~ok] = np.nan
     return m, res, refined
 
 

@@ -98,11 +98,17 @@ class ReducedTables:
     model: PolishTables
 
 
+#: the file of each strategy's template: null-space formulation, standard basis ("template");
+#: reduced formulation, standard basis ("reduced"); reduced formulation, greedy basis ("greedy")
+SUFFIX = {"template": ".json", "reduced": ".reduced.json", "greedy": ".greedy.json"}
+
+
 def template_path(descriptor: str, strategy: str = "template") -> Path:
-    """The exported template of a problem: ``DESC.json`` (null-space formulation, strategy
-    "template") or ``DESC.reduced.json`` (reduced formulation, strategy "reduced")."""
-    stem = descriptor.replace("+", "_")
-    return TEMPLATES / (stem + (".reduced.json" if strategy == "reduced" else ".json"))
+    """The exported template of a problem for a strategy of :data:`SUFFIX`: ``DESC.json``,
+    ``DESC.reduced.json`` or ``DESC.greedy.json``."""
+    if strategy not in SUFFIX:
+        raise TemplateError(f"no template file for strategy {strategy!r}; expected one of {', '.join(SUFFIX)}")
+    return TEMPLATES / (descriptor.replace("+", "_") + SUFFIX[strategy])
 
 
 def _ratio(num: int, den: int) -> float:
@@ -155,7 +161,9 @@ def _build(d: dict) -> ProblemTemplate:
         for r, (i, mult) in enumerate(d["rows"]):
             for u in support[i]:
                 c = col.get(tuple(a + b for a, b in zip(mult, red.ymonomials[u])))
-                if c is not None:          # else a coefficient that cancels (the template has no such column)
+                # no column: an E column eliminationTemplate dropped (it keeps a column basis of
+                # A_E), in the span of the kept ones for generic data, so skipping it is sound
+                if c is not None:
                     entries.append((r, c, i * U + u))
     else:
         red = None
