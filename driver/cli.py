@@ -44,26 +44,23 @@ def seconds(text: str) -> float:
     return value
 
 
-def positive(text: str) -> int:
-    """argparse type: a positive integer."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {text!r}")
-    return value
+def _at_least(low: int, what: str):
+    """An argparse type: an integer >= low."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}, got {text!r}")
+        return value
+    parse.__name__ = what
+    parse.__doc__ = f"argparse type: {what} integer (>= {low})."
+    return parse
 
 
-def nonnegative(text: str) -> int:
-    """argparse type: an integer >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be at least 0, got {text!r}")
-    return value
+positive = _at_least(1, "positive")
+nonnegative = _at_least(0, "nonnegative")
 
 
 def _sweep_args(p: argparse.ArgumentParser, with_exec: bool = True) -> None:

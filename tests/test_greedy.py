@@ -1,6 +1,6 @@
 """The greedy-basis templates (strategy "greedy": ``BasisSelection => "Greedy"`` of
 eliminationTemplate in the reduced formulation): their sizes against the standard-basis ones and
-the public ones, the truth on seeded scenes, regeneration, and the errors."""
+the public ones, the truth on seeded scenes and the errors (regeneration: test_reduced)."""
 
 from __future__ import annotations
 
@@ -49,20 +49,6 @@ def test_an_mp_job_of_a_greedy_solver_reproduces_its_seed():
     a, b = run_mp_job(spec), run_mp_job(spec)
     assert a["missed"] == b["missed"] <= 1 and a["log10_err"] == b["log10_err"] and a["shape"] == [7, 15]
     assert a["strategy"] == "greedy"
-
-
-def test_the_template_command_regenerates_the_greedy_template(tmp_path, capsys):
-    from driver.cli import main
-    old = json.loads(template_path("F+lambda", "greedy").read_text())
-    out = tmp_path / "F_lambda.greedy.json"
-    assert main(["template", "--problem", "F+lambda", "--formulation", "Reduced", "--multipliers", "Lift",
-                 "--basis-selection", "Greedy", "--out", str(out)]) == 0
-    assert "template 7 x 15" in capsys.readouterr().out
-    new = json.loads(out.read_text())
-    assert new["provenance"]["command"] == old["provenance"]["command"]
-    assert "--basis-selection Greedy" in new["provenance"]["command"]
-    for key in ("basis", "E", "R", "rows", "generators", "pivots", "free", "variables", "chart", "shape", "action"):
-        assert new[key] == old[key], key
 
 
 def test_a_problem_without_a_greedy_template_is_refused():

@@ -128,18 +128,24 @@ def test_degenerate_data_is_flagged_not_a_crash():
     assert out["failed"].tolist() == [False, True] and out["reason"][1] == "degenerate data"
 
 
-def test_the_template_command_regenerates_the_reduced_template(tmp_path, capsys):
+@pytest.mark.parametrize("strategy, argv, shape", [
+    ("reduced", ["--action", "1"], "11 x 19"),
+    ("greedy", ["--basis-selection", "Greedy"], "7 x 15"),
+])
+def test_the_template_command_regenerates_the_committed_template(strategy, argv, shape, tmp_path, capsys):
     from driver.cli import main
-    old = json.loads(template_path("F+lambda", "reduced").read_text())
-    out = tmp_path / "F_lambda.reduced.json"
+    old = json.loads(template_path("F+lambda", strategy).read_text())
+    out = tmp_path / "F_lambda.json"
     assert main(["template", "--problem", "F+lambda", "--formulation", "Reduced", "--multipliers", "Lift",
-                 "--action", "1", "--out", str(out)]) == 0
-    assert "template 11 x 19" in capsys.readouterr().out
+                 "--out", str(out)] + argv) == 0
+    assert f"template {shape}" in capsys.readouterr().out
     new = json.loads(out.read_text())
     assert new["provenance"]["command"] == old["provenance"]["command"]
+    assert all(a in new["provenance"]["command"] for a in argv)
     for key in ("basis", "E", "R", "rows", "generators", "pivots", "free", "variables", "chart",
                 "nullspace_generators", "shape", "action"):
         assert new[key] == old[key], key
+    assert new["basis_selection"] == old.get("basis_selection", "Standard") == strategy.replace("reduced", "Standard").title()
 
 
 @pytest.mark.parametrize("argv, message", [
