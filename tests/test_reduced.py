@@ -1,5 +1,6 @@
-"""The reduced formulation's solvers (driver.solvers.reduced, polish): the truth found on seeded
-scenes, agreement with the null-space solvers, the charts, the polishing, and the errors."""
+"""The reduced formulation's solvers (driver.solvers.reduced, polish), with the standard basis
+(strategy "reduced") and the greedy one ("greedy"): the truth found on seeded scenes, the sizes,
+agreement with the null-space solvers, the charts, the polishing, regeneration, and the errors."""
 
 from __future__ import annotations
 
@@ -10,10 +11,11 @@ import pytest
 
 from driver.solvers import DESCRIPTORS, SolverInputError, load_solver, numeric, polish, reduced
 from driver.solvers.scenes import errors, problem_scenes
-from driver.solvers.template import load_template, template_path
+from driver.solvers.template import TemplateError, load_template, template_path
 
 REDUCED = [d for d in DESCRIPTORS if template_path(d, "reduced").exists()]
 SMALL = [d for d in REDUCED if load_template(str(template_path(d, "reduced"))).shape[1] <= 100]
+GREEDY = [d for d in DESCRIPTORS if template_path(d, "greedy").exists()]
 
 
 def test_the_small_problems_have_reduced_templates_smaller_than_their_null_space_ones():
@@ -26,11 +28,11 @@ def test_the_small_problems_have_reduced_templates_smaller_than_their_null_space
     assert load_solver("E+lambda", strategy="reduced").shape == (34, 60)
 
 
-@pytest.mark.parametrize("desc", REDUCED)
-def test_the_true_solution_is_found_on_seeded_scenes(desc):
-    s = load_solver(desc, strategy="reduced")
-    assert s.template.formulation == "Reduced" and s.strategy == "reduced"
-    n = 40 if desc in SMALL else 10
+@pytest.mark.parametrize("desc, strategy", [(d, "reduced") for d in REDUCED] + [(d, "greedy") for d in GREEDY])
+def test_the_true_solution_is_found_on_seeded_scenes(desc, strategy):
+    s = load_solver(desc, strategy=strategy)
+    assert s.template.formulation == "Reduced" and s.strategy == strategy
+    n = 40 if desc in SMALL or strategy == "greedy" else 10
     x1, x2, truth = problem_scenes(s.template, n, seed=7)
     out = s.solve_batch(x1, x2)
     found = sum((lambda e: e is not None and max(e.values()) < 1e-6)(
@@ -40,6 +42,19 @@ def test_the_true_solution_is_found_on_seeded_scenes(desc):
         assert len(sols) <= s.degree and len(sols) % 2 == s.degree % 2
         for sol in sols:
             assert set(sol) == {"F", *s.unknowns, "real", "residual"}
+
+
+def test_the_greedy_templates_are_smaller_than_the_standard_basis_ones():
+    """BasisSelection => "Greedy": F+lambda and E+lambda at the smallest public sizes (Martyushev
+    et al. 2022), in the same unknowns; every greedy template smaller than its problem's others."""
+    assert {"F+lambda", "E+lambda"} <= set(GREEDY)
+    assert load_solver("F+lambda", strategy="greedy").shape == (7, 15)
+    assert load_solver("E+lambda", strategy="greedy").shape == (14, 40)
+    for d in GREEDY:
+        assert json.loads(template_path(d, "greedy").read_text())["basis_selection"] == "Greedy"
+        a = load_solver(d, strategy="greedy").shape
+        b = load_solver(d, strategy="reduced" if d in REDUCED else "template").shape
+        assert a[0] * a[1] < b[0] * b[1], d
 
 
 def test_reduced_and_null_space_solvers_find_the_same_real_solutions():
@@ -110,10 +125,15 @@ def test_polishing_converges_quadratically_and_judges_as_the_null_space_residual
     assert r_pol[0, 0] > 1e-7 and np.isclose(r_ns[0, 0], r_pol[0, 0], rtol=1e-6)
 
 
-def test_a_problem_without_a_reduced_template_is_refused():
+def test_a_problem_without_a_reduced_or_greedy_template_is_refused():
     missing = [d for d in DESCRIPTORS if d not in REDUCED]
     with pytest.raises(SolverInputError, match="has no template for strategy 'reduced'"):
         load_solver(missing[0], strategy="reduced")
+    missing = [d for d in DESCRIPTORS if d not in GREEDY]
+    with pytest.raises(SolverInputError, match="has no template for strategy 'greedy'.*--basis-selection Greedy"):
+        load_solver(missing[0], strategy="greedy")
+    with pytest.raises(TemplateError, match="no template file for strategy 'paper'"):
+        template_path("f+E+lambda", "paper")
 
 
 def test_degenerate_data_is_flagged_not_a_crash():
@@ -164,13 +184,14 @@ def test_the_template_command_names_a_bad_chart(argv, message, tmp_path, capsys)
     assert message in err and "back trace" not in err and not (tmp_path / "t.json").exists()
 
 
-def test_an_mp_job_of_a_reduced_solver_reproduces_its_seed():
+@pytest.mark.parametrize("strategy, shape", [("reduced", [11, 19]), ("greedy", [7, 15])])
+def test_an_mp_job_of_a_reduced_solver_reproduces_its_seed(strategy, shape):
     from driver.mpjobs import run_mp_job, template_hash
-    spec = {"kind": "mp", "problem": "F+lambda", "strategy": "reduced", "seed": 3, "count": 30,
-            "template": template_hash("F+lambda", "reduced")}
+    spec = {"kind": "mp", "problem": "F+lambda", "strategy": strategy, "seed": 3, "count": 30,
+            "template": template_hash("F+lambda", strategy)}
     a, b = run_mp_job(spec), run_mp_job(spec)
-    assert a["missed"] == b["missed"] <= 1 and a["log10_err"] == b["log10_err"] and a["shape"] == [11, 19]
-    assert a["strategy"] == "reduced"
+    assert a["missed"] == b["missed"] <= 1 and a["log10_err"] == b["log10_err"] and a["shape"] == shape
+    assert a["strategy"] == strategy
 
 
 def test_lambda_e_lambda_and_lambda_f_lambda_default_to_their_reduced_solvers():
@@ -223,3 +244,19 @@ def test_the_columns_the_template_dropped_lie_in_the_span_of_its_e_columns(desc,
             col = AD[:, j] / np.linalg.norm(AD[:, j])
             resid = col - AE @ np.linalg.lstsq(AE, col, rcond=None)[0]
             assert np.linalg.norm(resid) < 1e-8, (b, dropped[j], np.linalg.norm(resid))
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--basis-selection", "Greedy"], "has no default file; give --out"),
+    (["--basis-selection", "Greedy", "--trials", "-1"], "must be at least 0"),
+    (["--basis-selection", "Best"], "invalid choice"),
+])
+def test_the_template_command_names_bad_basis_options(argv, message, capsys):
+    from driver.cli import main
+    try:
+        code = main(["template", "--problem", "F+lambda"] + argv)
+    except SystemExit as exc:                 # argparse's refusal
+        code = exc.code
+    assert code in (1, 2)
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
