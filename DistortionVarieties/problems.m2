@@ -293,8 +293,8 @@ templateOf = (fn, F, deg, o) -> (
 -- decreasing degree, 1 and the variables last), every column of R' is a pivot and the non-pivot
 -- columns of P are deg X_[u] many: they are the basis B, each g_a b reduces to B, and B must
 -- hold 1 and the variables (the solver reads the roots off them) and be a basis of T/J.  Rows
--- are removed while such a B exists, the largest products first (Trials more passes in random
--- orders, the smallest kept).  Returns (rows, B, R = g_a B - B).
+-- are removed while such a B exists, the largest products first, in blocks halved where they fail
+-- and then one by one (Trials more passes in random orders, the smallest kept).  Returns (rows, B, R = g_a B - B).
 greedyBasis = (fn, F, J, a, deg, start, trials) -> (
     T := ring J;
     kk := coefficientRing T;
@@ -348,10 +348,16 @@ greedyBasis = (fn, F, J, a, deg, start, trials) -> (
         K := K0; r := r0;
         ord := if trial == 0 then sort(K0, k -> (-first degree prods#k, -start#k#0, -k))
             else (w := hashTable apply(K0, k -> (k, random 1.0)); sort(K0, k -> (2 * w#k - first degree prods#k, -k)));
-        for pass from 1 to 2 do for k in ord do if member(k, K) then (
-            K' := delete(k, K);
-            r' := test K';
-            if r' =!= null then (K = K'; r = r'));
+        -- blocks first, halved where they fail (most rows of a large start go), then row by row
+        drop' := block -> (
+            block = select(block, k -> member(k, K));
+            if #block > 0 then (
+                K' := select(K, k -> not member(k, block));
+                r' := test K';
+                if r' =!= null then (K = K'; r = r')
+                else if #block > 1 then (h := #block // 2; drop' take(block, h); drop' drop(block, h))));
+        scan(pack(max(1, #K0 // 16), ord), drop');
+        scan(ord, k -> drop' {k});
         if best === null or #K * r#1 < best#0 then best = (#K * r#1, K, r));
     (K, r) := (best#1, best#2);
     B := rsort apply(r#0, b -> allm#b);
