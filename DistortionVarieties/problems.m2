@@ -159,7 +159,7 @@ reducedInstance = (fn, P, C, elim, chartEntry) -> (
 EliminationTemplate = new Type of HashTable
 EliminationTemplate.synonym = "elimination template"
 net EliminationTemplate := T -> net(T#"descriptor" | ": template " | toString T#"shape"#0 | " x " | toString T#"shape"#1
-    | ", " | toString(#T#"basis") | (if T#?"basisSelection" and T#"basisSelection" == "Greedy" then " basis monomials (greedy)"
+    | ", " | toString(#T#"basis") | (if T#"basisSelection" == "Greedy" then " basis monomials (greedy)"
         else " standard monomials") | ", action g_" | toString T#"action"
     | ", expansion degree " | toString T#"expansion")
 
@@ -331,8 +331,8 @@ greedyBasis = (fn, F, J, a, deg, start, trials) -> (
             else if #nonp > deg then (
                 ex := select(apply(nonp, last), m -> not reqSet#?m);
                 if #ex == 0 then return null;
-                drop' := set take(ex, #nonp - deg);
-                Pm = select(Pm, m -> not drop'#?m))
+                surplus := set take(ex, #nonp - deg);
+                Pm = select(Pm, m -> not surplus#?m))
             else break);
         if #nonp != deg then return null;
         Bs := set apply(nonp, last);

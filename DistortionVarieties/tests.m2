@@ -411,7 +411,7 @@ assert(try (randomInstance(P, Formulation => "Reduced", Eliminate => {(0,2), (1,
 ///
 
 -- the greedy basis selection: F+lambda's reduced template at the smallest public size, 7 x 15,
--- and the action matrix it gives has the characteristic polynomial of g_a on the quotient
+-- and the action matrix read off it is M2's multiplication map by g_a on the quotient, in that basis
 TEST ///
 P = minimalProblem "F+lambda";
 T = eliminationTemplate(P, Formulation => "Reduced", Multipliers => "Lift", BasisSelection => "Greedy");
