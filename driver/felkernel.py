@@ -99,26 +99,27 @@ def numpy_lapack() -> Lapack | None:
     return None
 
 
-def build(target_dir: Path | None = None, int64: bool = True) -> Path:
-    """The shared library of the current source for LAPACK integers of 64 bits (``int64``) or of
-    32, compiled if not already in the cache."""
+def build(target_dir: Path | None = None, int64: bool = True, source: Path = SOURCE) -> Path:
+    """The shared library of ``source`` (this kernel's, or another one calling LAPACK the same way,
+    such as driver/solvers/kernel.c) for LAPACK integers of 64 bits (``int64``) or of 32, compiled
+    if not already in the cache."""
     cc = compiler()
     if cc is None:
         raise KernelBuildError("no C compiler found (set CC, or install gcc)")
     flags = FLAGS + [f"-DLAPACK_INT={'long long' if int64 else 'int'}"]
-    src = SOURCE.read_bytes()
+    src = source.read_bytes()
     tag = hashlib.sha256(src + " ".join(flags).encode()).hexdigest()[:16]
     out_dir = target_dir or cache_dir()
-    lib = out_dir / f"fel_kernel-{tag}.so"
+    lib = out_dir / f"{source.stem}-{tag}.so"
     if lib.exists():
         return lib
     out_dir.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=out_dir, suffix=".so.part")
     os.close(fd)
     try:
-        run = subprocess.run([cc, *flags, "-o", tmp, str(SOURCE), "-lm"], capture_output=True, text=True, timeout=120)
+        run = subprocess.run([cc, *flags, "-o", tmp, str(source), "-lm"], capture_output=True, text=True, timeout=120)
         if run.returncode != 0:
-            raise KernelBuildError(f"{cc} failed on {SOURCE}:\n{run.stderr.strip()}")
+            raise KernelBuildError(f"{cc} failed on {source}:\n{run.stderr.strip()}")
         os.replace(tmp, lib)
     finally:
         if os.path.exists(tmp):

@@ -19,6 +19,7 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
     n = sum(r["count"] for r in results)
     first = results[0]
     out: dict[str, Any] = {k: first[k] for k in ("problem", "strategy", "shape", "basis", "points", "degree")}
+    out["runtime"] = "/".join(sorted({r["runtime"] for r in results if "runtime" in r}))
     out.update(n=n, jobs=len(results), missed=sum(r["missed"] for r in results),
                failed=sum(r["failed"] for r in results), unstable=sum(r["unstable"] for r in results))
     real: dict[int, int] = {}
@@ -76,7 +77,9 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "smallest public one we know of and, in brackets, the public one in a standard monomial basis "
              "(`tables/literature/`, not from the paper). Strategy: template = the null-space formulation, "
              "reduced = the reduced formulation (`Formulation => \"Reduced\"`), greedy = the same with the basis chosen "
-             "by greedy row removal (`BasisSelection => \"Greedy\"`), paper = Section 5's solver. Time: µs per "
+             "by greedy row removal (`BasisSelection => \"Greedy\"`), paper = Section 5's solver; in brackets the "
+             "runtime: c = compiled (`driver/solvers/kernel.c` for the reduced formulation, `driver/fel_kernel.c` "
+             "for the paper's), numpy = `driver.solvers.numeric` / `reduced`. Time: µs per "
              "instance of the whole solver (retries in other charts, recovery), on one core, and its ratio "
              "to the numpy floor of the same template size measured in turns in the same job (a batched LU "
              "solve of the square block with |R| right-hand sides plus the |B| × |B| eig). Errors: median "
@@ -101,8 +104,9 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
         r = rows[key]
         ok = lambda ours, theirs: f"{ours} ✓" if ours == theirs else f"{ours} ✗ (paper {theirs})"  # noqa: E731
         unknowns = ", ".join(f"{k} {v:g}" for k, v in r["median_log10_err"].items() if k != "F")
+        runtime = f" ({r['runtime']})" if r.get("runtime") else ""
         lines.append(
-            f"| {problem} | {strategy} | {ok(r['points'], ref.get('dim_Xu'))} | {ok(r['degree'], ref.get('deg_Xu'))} "
+            f"| {problem} | {strategy}{runtime} | {ok(r['points'], ref.get('dim_Xu'))} | {ok(r['degree'], ref.get('deg_Xu'))} "
             f"| {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {_public(lit[problem])} "
             f"| {r['us_per_instance']:.0f} | {r['us_floor']:.0f} | {r['ratio_to_floor']:.2f} "
             f"| {r['median_log10_err']['F']:g} | {unknowns} | {100 * r['missed'] / r['n']:.2f}% "

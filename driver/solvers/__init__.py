@@ -35,7 +35,7 @@ import numpy as np
 # one convergence policy for every solver: Section 5's thresholds and charts (chosen and
 # explained in driver.minimal)
 from ..minimal import N_CHARTS, NEAR_REAL, RESIDUAL_TOL, UNREFINED_TOL
-from . import numeric, polish, reduced
+from . import kernel, numeric, polish, reduced
 from .recover import focal_length, split, unknown_name
 from .template import TEMPLATES, ProblemTemplate, TemplateError, load_template, template_path
 
@@ -76,11 +76,28 @@ class Solver:
     descriptor: str
     strategy: str
     template: ProblemTemplate
+    backend: str = "auto"
     unknowns: tuple[str, ...] = field(init=False)
+    compiled: tuple[kernel.Kernel, kernel.Tables] | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         focal = ("f",) if self.template.model in ("G", "G'", "G''") else ()
         self.unknowns = tuple(unknown_name(p) for p in self.template.parameters) + focal
+        if self.strategy == "paper":
+            self.compiled = None       # Section 5's solver picks its own backend
+            return
+        try:
+            self.compiled = kernel.runtime(self.template, self.backend)
+        except kernel.KernelUnavailable as exc:
+            raise SolverInputError(str(exc)) from exc
+
+    @property
+    def runtime(self) -> str:
+        """The runtime that solves: "c" (a compiled kernel) or "numpy"."""
+        if self.strategy == "paper":
+            from ..minimal import _kernel
+            return "numpy" if _kernel(self.backend) is None else "c"
+        return "numpy" if self.compiled is None else "c"
 
     @property
     def points(self) -> int:
@@ -106,7 +123,7 @@ class Solver:
 
     def __repr__(self) -> str:
         return (f"Solver({self.descriptor!r}: {self.points} points, {self.degree} solutions, "
-                f"template {self.shape[0]} x {self.shape[1]}, strategy {self.strategy!r})")
+                f"template {self.shape[0]} x {self.shape[1]}, strategy {self.strategy!r}, runtime {self.runtime!r})")
 
     def _check(self, x1: Any, x2: Any) -> tuple[np.ndarray, np.ndarray, bool]:
         x1, x2 = np.asarray(x1, dtype=float), np.asarray(x2, dtype=float)
@@ -172,11 +189,15 @@ class Solver:
             return numeric.solve_chart(tpl, N0 if chart is None else N0 @ chart, NEAR_REAL, refine_all=return_complex)
         M1, M2 = reduced.chart_maps(N_CHARTS)[c]
         Cr = C if c == 0 else numeric.data_matrix(tpl, x1 @ M1.T, x2 @ M2.T)
-        m, res, near = reduced.solve_chart(tpl, Cr, NEAR_REAL, refine_all=return_complex)
+        m, res, near = reduced.solve_chart(tpl, Cr, NEAR_REAL, refine_all=return_complex, compiled=self.compiled)
         if c:
             m = m @ reduced.coordinate_map(tpl, M1, M2).T
         # the near-real roots polished and judged on X_[u] itself, as the null-space solvers'
         # roots; the others by the template's equations
+        if self.compiled is not None:
+            m, r = kernel.polish(self.compiled[0], tpl.reduced.model, N0, m, near)
+            res[near] = r[near]
+            return m, res, near
         m = polish.polish(tpl.reduced.model, N0, m, near)
         res[near] = polish.residuals(tpl.reduced.model, m[near])
         return m, res, near
@@ -195,30 +216,41 @@ class Solver:
         f = focal_length(tpl.model, X.real)
         names = [unknown_name(p) for p in tpl.parameters]
         out: list[list[dict[str, Any]]] = [[] for _ in range(m.shape[0])]
-        for b, k in zip(*np.nonzero(finite & (real | return_complex))):
-            r = bool(real[b, k])
-            sol: dict[str, Any] = {"F": X[b, k].real if r else X[b, k]}
-            for q, nm in enumerate(names):
-                sol[nm] = float(lam[b, k, q].real) if r else complex(lam[b, k, q])
-            if "f" in self.unknowns:
-                sol["f"] = float(f[b, k]) if r else np.nan
-            sol.update(real=r, residual=float(res[b, k]))
+        bs, ks = np.nonzero(finite & (real | return_complex))
+        # gathered once and converted to Python numbers in bulk (a dict per solution is the cost)
+        rs = real[bs, ks]
+        Fs = np.where(rs[:, None, None], X[bs, ks].real, X[bs, ks]) if return_complex else X[bs, ks].real
+        cols = [np.where(rs, lam[bs, ks, q].real, np.nan).tolist() if not return_complex else
+                [float(v.real) if r else complex(v) for v, r in zip(lam[bs, ks, q].tolist(), rs.tolist())]
+                for q in range(len(names))]
+        if "f" in self.unknowns:
+            names = names + ["f"]
+            cols.append(np.where(rs, f[bs, ks], np.nan).tolist())
+        for i, (b, r, rr) in enumerate(zip(bs.tolist(), rs.tolist(), res[bs, ks].tolist())):
+            sol: dict[str, Any] = {"F": Fs[i] if r else X[b, ks[i]]}
+            for nm, c in zip(names, cols):
+                sol[nm] = c[i]
+            sol["real"], sol["residual"] = r, rr
             out[b].append(sol)
         return out
 
     def _paper(self, x1: np.ndarray, x2: np.ndarray, return_complex: bool, imag_tol: float,
                charts: int) -> dict[str, Any]:
         from ..minimal import solve_batch
-        r = solve_batch(x1, x2, return_complex=return_complex, imag_tol=imag_tol, charts=charts)
+        r = solve_batch(x1, x2, return_complex=return_complex, imag_tol=imag_tol, charts=charts, backend=self.backend)
         return {k: r[k] for k in ("solutions", "failed", "reason", "unstable")}
 
 
-def load_solver(descriptor: str, strategy: str | None = None, template: str | None = None) -> Solver:
+def load_solver(descriptor: str, strategy: str | None = None, template: str | None = None,
+                backend: str = "auto") -> Solver:
     """The solver of one of :data:`DESCRIPTORS` (λ may be written λ).  ``strategy``: "template"
     (the null-space formulation's template), "reduced" (the reduced formulation's, where one is
     exported), "greedy" (the reduced formulation's with a greedy basis, where one is exported) or
     "paper" (f+E+λ only); the default is :data:`DEFAULT_STRATEGY`'s, else "template".
-    ``template``: another template file of the same problem (its formulation is the file's)."""
+    ``template``: another template file of the same problem (its formulation is the file's).
+    ``backend``: "auto" (the compiled kernel where it runs: the reduced formulation's square
+    templates and the paper's, built with the system's C compiler at first use; numpy
+    elsewhere), "c" (the kernel, an error where it cannot run) or "numpy"."""
     d = normalize(descriptor)
     if d not in DESCRIPTORS:
         raise SolverInputError(f"unknown minimal problem {descriptor!r}; expected one of {', '.join(DESCRIPTORS)}")
@@ -239,4 +271,6 @@ def load_solver(descriptor: str, strategy: str | None = None, template: str | No
         raise SolverInputError(f"{d}: {exc}") from exc
     if tpl.descriptor != d:
         raise SolverInputError(f"{path}: a template of {tpl.descriptor}, not of {d}")
-    return Solver(d, strategy, tpl)
+    if backend not in kernel.BACKENDS:
+        raise SolverInputError(f"unknown backend {backend!r}; expected one of {', '.join(kernel.BACKENDS)}")
+    return Solver(d, strategy, tpl, backend)

@@ -18,7 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from . import numeric
+from . import kernel, numeric
 from .template import ProblemTemplate
 
 #: a pivot block C_S with condition number above this is singular for the solver
@@ -93,17 +93,39 @@ def _solve_chunk(tpl: ProblemTemplate, L: np.ndarray, near_real: float, refine_a
     return y, near, residuals(tpl, P, y)
 
 
-def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_all: bool = False
+def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_all: bool = False,
+                compiled: "tuple[kernel.Kernel, kernel.Tables] | None" = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """m (B, |B|, n), residuals (B, |B|) of the template's equations and the mask of the roots to
     refine, the near-real ones (all with ``refine_all``), for data matrices C (B, k, n) (in the
     chart wanted), unrefined: :func:`driver.solvers.polish.polish` refines them on X_[u]; a
-    singular pivot block or template gives NaN and infinite residuals."""
+    singular pivot block or template gives NaN and infinite residuals.  ``compiled``: the kernel
+    and its tables (:func:`driver.solvers.kernel.runtime`) to run instead of numpy; the residuals
+    of the roots to refine are then left infinite (they are judged after the polishing)."""
     L, bad = linear_forms(tpl, C)
+    if compiled is not None:
+        return _solve_compiled(tpl, L, ~bad, near_real, refine_all, *compiled)
     y, refined, res, ok = numeric.chunked(lambda X: _solve_chunk(tpl, X, near_real, refine_all), L, ~bad,
                                           numeric.chunk_size(tpl), len(tpl.basis), tpl.s)
     m = coordinates(tpl, np.where(ok[:, None, None], L, 0.0), y)
     m[~ok] = np.nan
+    return m, res, refined
+
+
+def _solve_compiled(tpl: ProblemTemplate, L: np.ndarray, ok: np.ndarray, near_real: float, refine_all: bool,
+                    K: "kernel.Kernel", tb: "kernel.Tables") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    red = tpl.reduced
+    nb, size = L.shape[0], len(tpl.basis)
+    m = np.full((nb, size, tpl.n), np.nan, dtype=complex)
+    res = np.full((nb, size), np.inf)
+    refined = np.zeros((nb, size), dtype=bool)
+    good = np.flatnonzero(ok)
+    if good.size:
+        X = np.concatenate([L[good][:, red.pivots, :len(red.free)].reshape(good.size, -1), np.ones((good.size, 1))], axis=1)
+        out = K.solve(tb, X, near_real, refine_all)
+        done = out["status"] == 0
+        t = good[done]
+        m[t], res[t], refined[t] = out["m"][done], out["residual"][done], out["refined"][done]
     return m, res, refined
 
 

@@ -1,0 +1,277 @@
+"""The compiled runtime of the reduced formulation (``kernel.c``): built at first use with the
+system's C compiler, cached and linked against numpy's LAPACK exactly as the f+E+λ kernel
+(:mod:`driver.felkernel`'s ``build`` and ``numpy_lapack``), called through ctypes.
+
+:func:`tables` lays a template out for it: the expansion of the generators into the template's
+coefficients as a flat list of products of the pivot solve's entries (every choice of one entry
+of each factor's linear form, collapsed to the monomials of y and merged, so that the kernel only
+multiplies and adds), the fill, and the square block's block triangular order.
+:func:`polish_tables` does the same for the generators of X_[u] that the roots are polished on.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import itertools
+import subprocess
+from collections import defaultdict
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from .. import felkernel
+from .polish import PolishTables
+from .template import ProblemTemplate
+
+SOURCE = Path(__file__).resolve().parent / "kernel.c"
+#: the runtimes of the reduced formulation: "c" this kernel, "numpy" driver.solvers.reduced's
+#: numpy code, "auto" the kernel where it can be built and the template is square
+BACKENDS = ("auto", "c", "numpy")
+
+_i64 = ctypes.c_longlong
+_ptr = ctypes.c_void_p
+
+
+class _RTables(ctypes.Structure):
+    _fields_ = [("nx", _i64), ("nprod", _i64), ("dmax", _i64), ("pidx", _ptr), ("pcoef", _ptr), ("ptgt", _ptr),
+                ("ncoef", _i64), ("nfill", _i64), ("fill", _ptr), ("nrow", _i64), ("nsq", _i64), ("nb", _i64),
+                ("ne", _i64), ("s", _i64), ("action_rows", _ptr), ("gamma_index", _ptr), ("row_pos", _ptr),
+                ("col_pos", _ptr), ("nblk", _i64), ("blk_off", _ptr), ("ngen", _i64), ("nymon", _i64), ("ymon", _ptr),
+                ("n", _i64), ("npiv", _i64), ("nw", _i64), ("pivots", _ptr), ("free", _ptr), ("vexp", _ptr)]
+
+
+class _PTables(ctypes.Structure):
+    _fields_ = [("n", _i64), ("ngen", _i64), ("nterm", _i64), ("dmax", _i64), ("fac", _ptr), ("coef", _ptr),
+                ("owner", _ptr), ("scale", _ptr)]
+
+
+def _p(a: np.ndarray) -> int:
+    return a.ctypes.data
+
+
+def _i(a) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.int64)
+
+
+@dataclass(frozen=True, eq=False)
+class Tables:
+    """A template in kernel.c's layout (struct rtables); the arrays must outlive the struct."""
+    nx: int
+    pidx: np.ndarray        # (P, dmax) indices into x
+    pcoef: np.ndarray       # (P,)
+    ptgt: np.ndarray        # (P,) flat coefficient index g U + u
+    ncoef: int
+    fill: np.ndarray        # (entries, 3)
+    nsq: int
+    nb: int
+    ne: int
+    s: int
+    action_rows: np.ndarray
+    gamma_index: np.ndarray
+    row_pos: np.ndarray
+    col_pos: np.ndarray
+    blk_off: np.ndarray
+    ngen: int
+    ymon: np.ndarray        # (U, s) the monomials of y of the generators' coefficients
+    n: int
+    pivots: np.ndarray
+    free: np.ndarray
+    vexp: np.ndarray        # (|m_W|, s) the y-exponents of the free coordinates
+
+    def struct(self) -> _RTables:
+        return _RTables(self.nx, self.pidx.shape[0], self.pidx.shape[1], _p(self.pidx), _p(self.pcoef), _p(self.ptgt),
+                        self.ncoef, self.fill.shape[0], _p(self.fill), self.nsq, self.nsq, self.nb, self.ne, self.s,
+                        _p(self.action_rows), _p(self.gamma_index), _p(self.row_pos), _p(self.col_pos),
+                        len(self.blk_off) - 1, _p(self.blk_off), self.ngen, self.ymon.shape[0], _p(self.ymon),
+                        self.n, len(self.pivots), len(self.free), _p(self.pivots), _p(self.free), _p(self.vexp))
+
+
+def products(tpl: ProblemTemplate) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The generators' coefficients in y as sums of products of x = (R_(q, j) row by row, 1): per
+    product its factors (P, dmax; padded with the index of the 1), coefficient and target g U + u.
+    A pivot coordinate's linear form is sum_j R_(q, j) v_j, any other extended coordinate is one
+    variable of v; each choice of one variable per factor gives a monomial of v, hence of y."""
+    red = tpl.reduced
+    n, nw = tpl.n, len(red.free)
+    one = len(red.pivots) * nw
+    piv = {int(c): q for q, c in enumerate(red.pivots)}
+    free = {int(c): t for t, c in enumerate(red.free)}
+    vexp = [tuple(int(a) for a in e) for e in red.v_exponents]
+    uidx = {tuple(int(a) for a in m): u for u, m in enumerate(red.ymonomials)}
+    U = len(red.ymonomials)
+
+    def options(f: int) -> list[tuple[int, int | None]]:
+        if f in piv:
+            return [(j, piv[f] * nw + j) for j in range(nw)]
+        return [(free[f], None)] if f < n else [(nw + f - n, None)]
+    acc: dict[tuple[int, tuple[int, ...]], float] = defaultdict(float)
+    for _, (factors, coef, owner) in tpl.terms.items():
+        for fs, c, g in zip(factors.tolist(), coef.tolist(), owner.tolist()):
+            for choice in itertools.product(*[options(f) for f in fs]):
+                e = tuple(map(sum, zip(*[vexp[j] for j, _ in choice])))
+                acc[(g * U + uidx[e], tuple(sorted(x for _, x in choice if x is not None)))] += c
+    keep = [(t, xs, c) for (t, xs), c in sorted(acc.items()) if c != 0.0]
+    dmax = max([1] + [len(xs) for _, xs, _ in keep])
+    idx = np.full((len(keep), dmax), one, dtype=np.int64)
+    for p, (_, xs, _) in enumerate(keep):
+        idx[p, :len(xs)] = xs
+    return idx, np.array([c for _, _, c in keep]), np.array([t for t, _, _ in keep], dtype=np.int64)
+
+
+@lru_cache(maxsize=32)
+def tables(tpl: ProblemTemplate) -> Tables | None:
+    """The kernel's tables of a reduced template; None for a template that is not square (more
+    rows than |E| + |R|: the numpy runtime's least-squares path)."""
+    nsq = tpl.n_e + tpl.n_r
+    if tpl.reduced is None or tpl.shape[0] != nsq:
+        return None
+    idx, coef, tgt = products(tpl)
+    pattern = np.zeros((nsq, nsq), dtype=bool)
+    inside = tpl.fill_index[:, 1] < nsq
+    pattern[tpl.fill_index[inside, 0], tpl.fill_index[inside, 1]] = True
+    row_pos, col_pos, blk_off = felkernel.block_triangular(pattern)
+    return Tables(nx=len(tpl.reduced.pivots) * len(tpl.reduced.free) + 1, pidx=_i(idx), pcoef=np.ascontiguousarray(coef),
+                  ptgt=_i(tgt), ncoef=len(tpl.degrees) * len(tpl.reduced.ymonomials), fill=_i(tpl.fill_index),
+                  nsq=nsq, nb=len(tpl.basis), ne=tpl.n_e, s=tpl.s, action_rows=_i(tpl.action_rows),
+                  gamma_index=_i(tpl.gamma_index), row_pos=_i(row_pos), col_pos=_i(col_pos), blk_off=_i(blk_off),
+                  ngen=len(tpl.degrees), ymon=_i(tpl.reduced.ymonomials), n=tpl.n, pivots=_i(tpl.reduced.pivots),
+                  free=_i(tpl.reduced.free), vexp=_i(tpl.reduced.v_exponents[:len(tpl.reduced.free)]))
+
+
+@dataclass(frozen=True, eq=False)
+class PTables:
+    """Generators of X_[u] in m in kernel.c's layout (struct ptables)."""
+    n: int
+    ngen: int
+    fac: np.ndarray         # (T, dmax), the index n meaning the factor 1
+    coef: np.ndarray
+    owner: np.ndarray
+    scale: np.ndarray
+
+    def struct(self) -> _PTables:
+        return _PTables(self.n, self.ngen, self.fac.shape[0], self.fac.shape[1], _p(self.fac), _p(self.coef),
+                        _p(self.owner), _p(self.scale))
+
+
+@lru_cache(maxsize=32)
+def polish_tables(tb: PolishTables) -> PTables:
+    facs, coefs, owners = [], [], []
+    for factors, own, _ in tb.degrees:
+        o = own.tocoo()
+        order = np.argsort(o.row, kind="stable")
+        facs.append(factors[o.row[order]])
+        coefs.append(o.data[order])
+        owners.append(o.col[order])
+    dmax = max(f.shape[1] for f in facs)
+    fac = np.concatenate([np.pad(f, ((0, 0), (0, dmax - f.shape[1])), constant_values=tb.n) for f in facs])
+    return PTables(tb.n, tb.ngen, _i(fac), np.ascontiguousarray(np.concatenate(coefs), dtype=float),
+                   _i(np.concatenate(owners)), np.ascontiguousarray(tb.scales, dtype=float))
+
+
+#: the LAPACK routines kernel.c calls (struct lapack), named as numpy's library names dgetrf
+ROUTINES = ("getrf", "getrs", "geev", "gemm", "gebal", "gehrd", "hseqr", "hsein", "ormhr", "gebak")
+
+
+class _CLapack(ctypes.Structure):
+    _fields_ = [(r, _ptr) for r in ROUTINES]
+
+
+class Kernel:
+    """kernel.c loaded, with numpy's LAPACK."""
+
+    def __init__(self, lib: ctypes.CDLL, lapack: felkernel.Lapack) -> None:
+        self._lapack_lib = ctypes.CDLL(lapack.path)
+        getrf = lapack.symbols["getrf"]
+        self._lapack = _CLapack(*[ctypes.cast(getattr(self._lapack_lib, getrf.replace("getrf", r)), _ptr)
+                                  for r in ROUTINES])
+        self._solve = lib.tpl_solve
+        self._solve.restype = None
+        self._solve.argtypes = [_i64, _ptr, ctypes.POINTER(_RTables), ctypes.POINTER(_CLapack), ctypes.c_double,
+                                _i64, _ptr, _ptr, _ptr, _ptr, _ptr, _ptr]
+        self._polish = lib.polish_points
+        self._polish.restype = None
+        self._polish.argtypes = [_i64, _i64, ctypes.POINTER(_PTables), _ptr, _ptr, _i64, _ptr]
+
+    def solve(self, t: Tables, x: np.ndarray, near_real: float, refine_all: bool = False) -> dict[str, np.ndarray]:
+        """For x (B, nx): the roots "y" (B, |B|, s), "m" (B, |B|, n), which are near-real
+        ("refined": to be polished; all finite ones with ``refine_all``), the others' residuals of
+        the template's equations ("residual", infinite for the refined ones), and "status" per
+        instance (0 ok, 1 singular template, 2 eig did not converge; y NaN unless 0).  Without
+        ``refine_all`` only the near-real eigenvalues' eigenvectors are computed: the clearly
+        complex roots are NaN with residual 0 (not judged)."""
+        nb = x.shape[0]
+        x = np.ascontiguousarray(x, dtype=float)
+        cf, y = np.empty((nb, t.ncoef)), np.empty((nb, t.nb, t.s), dtype=complex)
+        m, res = np.empty((nb, t.nb, t.n), dtype=complex), np.empty((nb, t.nb))
+        ref, status = np.empty((nb, t.nb), dtype=np.uint8), np.empty(nb, dtype=np.int64)
+        self._solve(nb, _p(x), ctypes.byref(t.struct()), ctypes.byref(self._lapack), near_real, int(refine_all),
+                    _p(cf), _p(y), _p(m), _p(res), _p(ref), _p(status))
+        if np.any(status == 3):
+            raise MemoryError(f"tpl_solve: out of memory for a template of {t.nsq} rows")
+        return {"y": y, "m": m, "residual": res, "refined": ref.astype(bool), "status": status, "coefficients": cf}
+
+    def polish(self, t: PTables, N: np.ndarray, m: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
+        """Gauss-Newton steps at the points m (P, n) with null-space bases N (P, n, q): the
+        polished points and their residuals (P,)."""
+        N = np.ascontiguousarray(N, dtype=float)
+        m = np.ascontiguousarray(m, dtype=complex).copy()
+        res = np.empty(m.shape[0])
+        self._polish(m.shape[0], N.shape[2], ctypes.byref(t.struct()), _p(N), _p(m), steps, _p(res))
+        return m, res
+
+
+class KernelUnavailable(RuntimeError):
+    """backend "c" asked for where the kernel cannot run."""
+
+
+def runtime(tpl: ProblemTemplate, backend: str) -> tuple[Kernel, Tables] | None:
+    """The kernel and the template's tables for ``backend`` (one of :data:`BACKENDS`), or None for
+    the numpy runtime ("numpy"; "auto" where the kernel cannot be built or the template is not a
+    square one of the reduced formulation).  Raises KernelUnavailable for "c" in those cases."""
+    if backend not in BACKENDS:
+        raise KernelUnavailable(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+    if backend == "numpy":
+        return None
+    tb = tables(tpl) if tpl.reduced is not None else None
+    K = load() if tb is not None else None
+    if backend == "c" and tb is None:
+        raise KernelUnavailable(f"{tpl.descriptor}: backend 'c' runs square templates of the reduced formulation; "
+                                f"this one is {'not square' if tpl.reduced else 'of the null-space formulation'} "
+                                "(use backend 'numpy' or 'auto')")
+    if backend == "c" and K is None:
+        lapack = felkernel.numpy_lapack()
+        if lapack is None:
+            raise KernelUnavailable("backend 'c': numpy's LAPACK was not found among the loaded libraries "
+                                    "(the kernel calls it); use backend 'numpy' or 'auto'")
+        try:
+            felkernel.build(int64=lapack.int64, source=SOURCE)
+        except felkernel.KernelBuildError as e:
+            raise KernelUnavailable(f"backend 'c': the C kernel cannot be built: {e}") from e
+        raise KernelUnavailable("backend 'c': the C kernel was built but cannot be loaded")
+    return None if K is None else (K, tb)
+
+
+def polish(K: Kernel, tb: PolishTables, N: np.ndarray, m: np.ndarray, mask: np.ndarray, steps: int = 3
+           ) -> tuple[np.ndarray, np.ndarray]:
+    """driver.solvers.polish's polish and residuals in one compiled pass: the points m (B, r, n)
+    where ``mask`` and finite, polished with their null-space bases N (B, n, s+1); returns m and
+    the residuals (B, r), infinite outside the mask."""
+    out, res = m.copy(), np.full(mask.shape, np.inf)
+    b, k = np.nonzero(mask & np.all(np.isfinite(m), axis=-1))
+    if b.size:
+        out[b, k], res[b, k] = K.polish(polish_tables(tb), N[b], m[b, k], steps)
+    return out, res
+
+
+@lru_cache(maxsize=1)
+def load() -> Kernel | None:
+    """The kernel, or None where it cannot be built or numpy's LAPACK is not found."""
+    lapack = felkernel.numpy_lapack()
+    if lapack is None:
+        return None
+    try:
+        return Kernel(ctypes.CDLL(str(felkernel.build(int64=lapack.int64, source=SOURCE))), lapack)
+    except (felkernel.KernelBuildError, OSError, AttributeError, subprocess.SubprocessError):
+        return None

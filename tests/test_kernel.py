@@ -1,0 +1,151 @@
+"""The compiled runtime of the reduced formulation (driver/solvers/kernel.c): its expansion of the
+generators, its roots and polishing against the numpy runtime's, its near-real eigenvectors
+against all of them, the solvers' answers with either backend, and the backend errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from driver import felkernel
+from driver.solvers import DESCRIPTORS, SolverInputError, kernel, load_solver, numeric, polish, reduced
+from driver.solvers.scenes import problem_scenes
+from driver.solvers.template import template_path
+
+SOLVERS = [(d, st) for st in ("reduced", "greedy") for d in DESCRIPTORS if template_path(d, st).exists()]
+
+
+@pytest.fixture(scope="module")
+def K():
+    k = kernel.load()
+    if k is None:
+        pytest.skip("no C compiler or numpy LAPACK here")
+    return k
+
+
+def _inputs(s, n, seed):
+    tpl = s.template
+    x1, x2, truth = problem_scenes(tpl, n, seed)
+    C = numeric.data_matrix(tpl, x1, x2)
+    L, bad = reduced.linear_forms(tpl, C)
+    red = tpl.reduced
+    X = np.concatenate([L[:, red.pivots, :len(red.free)].reshape(n, -1), np.ones((n, 1))], axis=1)
+    return C, L, X
+
+
+@pytest.mark.parametrize("desc, strategy", SOLVERS)
+def test_the_kernel_expands_the_generators_and_finds_the_roots_of_the_numpy_runtime(K, desc, strategy):
+    s = load_solver(desc, strategy, backend="numpy")
+    tpl, tb = s.template, kernel.tables(s.template)
+    if tb is None:
+        pytest.skip("not a square template")
+    C, L, X = _inputs(s, 20, seed=3)
+    out = K.solve(tb, X, 1e-2, refine_all=True)
+    P = reduced.polynomials(tpl, L)
+    assert np.allclose(out["coefficients"], P.reshape(20, -1), rtol=1e-12, atol=1e-13 * np.abs(P).max())
+    assert np.all(out["status"] == 0)
+    y_np = numeric.eigen_stage(tpl, L, [P])
+    # the true root, unpolished, as accurate as numpy's (the greedy templates' other, complex roots
+    # are ill-conditioned and differ between the two LU orders: they are not compared)
+    truth = _truth_m(s, 20, seed=3)
+    e_c, e_np = _root_error(out["m"], truth), _root_error(reduced.coordinates(tpl, L, y_np), truth)
+    assert np.median(e_c) < 1e-6 and np.sum(e_c > 1e-3) <= np.sum(e_np > 1e-3) + 1
+    # m at the roots is the numpy runtime's coordinates of the same y
+    m_np = reduced.coordinates(tpl, L, out["y"])
+    assert np.allclose(out["m"], m_np, rtol=1e-10, atol=1e-12)
+
+
+def _truth_m(s, n, seed):
+    _, _, truth = problem_scenes(s.template, n, seed)
+    par = [truth[k] for k in s.unknowns if k != "f"]
+    return np.array([[np.prod([par[q][b] ** e[q] for q in range(len(e))]) * truth["F"][b, i, j]
+                      for i, j, e in s.template.coordinates] for b in range(n)])
+
+
+def _root_error(m, truth):
+    """Per instance the angle between the truth and the root nearest it."""
+    u = m / np.linalg.norm(m, axis=-1, keepdims=True)
+    t = truth / np.linalg.norm(truth, axis=-1, keepdims=True)
+    cos = np.nanmax(np.abs(np.einsum("brn,bn->br", np.conj(u), t)), axis=1)
+    return np.arccos(np.minimum(cos, 1.0))
+
+
+def test_only_the_near_real_eigenvectors_are_computed_and_they_are_dgeevs(K):
+    s = load_solver("f+E+lambda", "greedy")
+    tb = kernel.tables(s.template)
+    _, _, X = _inputs(s, 8, seed=5)
+    near = K.solve(tb, X, 1e-2)
+    full = K.solve(tb, X, 1e-2, refine_all=True)
+    skipped = ~near["refined"] & (near["residual"] == 0)
+    assert skipped.any() and np.all(np.isnan(near["y"][skipped]))
+    for b in range(8):
+        mine = near["y"][b][near["refined"][b]]
+        assert len(mine) == int(np.sum(np.all(np.abs(full["y"][b].imag) <= 1e-2 * (1 + np.abs(full["y"][b])), axis=-1)))
+        d = np.abs(mine[:, None, :] - full["y"][b][None, :, :]).max(axis=-1)
+        assert np.median(d.min(axis=1)) < 1e-7 and np.all(d.min(axis=1) < 1e-4 * (1 + np.abs(mine).max()))
+
+
+def test_the_compiled_polishing_is_the_numpy_one(K):
+    s = load_solver("E+lambda", "greedy", backend="numpy")
+    tpl = s.template
+    x1, x2, truth = problem_scenes(tpl, 3, seed=4)
+    C = numeric.data_matrix(tpl, x1, x2)
+    N, _ = numeric.null_space(C)
+    rng = np.random.default_rng(1)
+    F, lam = truth["F"], truth["lam"]
+    m = np.array([[lam[b] ** e[0] * F[b, i, j] for i, j, e in tpl.coordinates] for b in range(3)])
+    start = (m + 1e-5 * rng.normal(size=m.shape))[:, None, :].astype(complex)
+    start = np.concatenate([start, start + 1e-6j], axis=1)            # a real and a complex point each
+    mask = np.ones((3, 2), dtype=bool)
+    a = polish.polish(tpl.reduced.model, N, start, mask, steps=2)
+    b, r = kernel.polish(K, tpl.reduced.model, N, start, mask, steps=2)
+    assert np.allclose(a, b, rtol=1e-9, atol=1e-12)
+    assert np.allclose(r, polish.residuals(tpl.reduced.model, a), rtol=1e-6, atol=1e-15)
+    assert np.all(b[:, 0].imag == 0) and np.all(r[:, 0] < 1e-12)
+
+
+@pytest.mark.parametrize("desc, strategy", [("F+lambda", "greedy"), ("E+flambda", "greedy"), ("f+E+lambda", "reduced")])
+def test_both_backends_find_the_same_real_solutions(desc, strategy):
+    c, n = load_solver(desc, strategy, backend="c"), load_solver(desc, strategy, backend="numpy")
+    assert c.runtime == "c" and n.runtime == "numpy"
+    x1, x2, _ = problem_scenes(c.template, 20, seed=9)
+    a, b = c.solve(x1, x2), n.solve(x1, x2)
+    name = c.unknowns[0]
+    agree = sum(len(sa) == len(sb) and np.allclose(sorted(q[name] for q in sa), sorted(q[name] for q in sb),
+                                                   rtol=1e-8, atol=1e-10) for sa, sb in zip(a, b))
+    assert agree >= 19
+
+
+def test_the_compiled_solver_is_reproducible_and_returns_complex_roots_on_request():
+    s = load_solver("E+lambda", "greedy", backend="c")
+    x1, x2, _ = problem_scenes(s.template, 10, seed=2)
+    a, b = s.solve(x1, x2), s.solve(x1, x2)
+    assert [[q["lam"] for q in x] for x in a] == [[q["lam"] for q in x] for x in b]
+    full = s.solve(x1[0], x2[0], return_complex=True)
+    assert len(full) == s.degree and sum(q["real"] for q in full) == len(a[0])
+
+
+def test_backend_errors_are_named(monkeypatch, tmp_path):
+    with pytest.raises(SolverInputError, match="unknown backend 'fortran'"):
+        load_solver("F+lambda", "greedy", backend="fortran")
+    with pytest.raises(SolverInputError, match="backend 'c' runs square templates of the reduced formulation"):
+        load_solver("E+lambda", "template", backend="c")
+    assert load_solver("E+lambda", "template").runtime == "numpy"
+    monkeypatch.setenv("CC", "/nonexistent/cc")
+    monkeypatch.setenv("ALGVISION_CACHE", str(tmp_path))
+    monkeypatch.setattr(kernel, "load", lambda: None)
+    with pytest.raises(SolverInputError, match="backend 'c': the C kernel cannot be built: no C compiler"):
+        load_solver("F+lambda", "greedy", backend="c")
+    s = load_solver("F+lambda", "greedy")          # auto falls back to numpy, and says so
+    assert s.runtime == "numpy" and "runtime 'numpy'" in repr(s)
+    x1, x2, _ = problem_scenes(s.template, 3, seed=1)
+    assert not s.solve_batch(x1, x2)["failed"].any()
+    monkeypatch.setattr(felkernel, "numpy_lapack", lambda: None)
+    with pytest.raises(SolverInputError, match="numpy's LAPACK was not found"):
+        load_solver("F+lambda", "greedy", backend="c")
+
+
+def test_an_mp_job_records_its_runtime():
+    from driver.mpjobs import run_mp_job
+    r = run_mp_job({"kind": "mp", "problem": "F+lambda", "strategy": "greedy", "seed": 1, "count": 5})
+    assert r["runtime"] == "c" and r["missed"] == 0
