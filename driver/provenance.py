@@ -34,7 +34,7 @@ CODE_FILES = ["AlgebraicVision.m2", "DistortionVarieties.m2", "DistortionVarieti
               "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py",
               "driver/interp.py", "driver/rigidsamples.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json",
               # the minimal solvers of Tables 1-2 (their templates are named in the specs by hash)
-              "driver/solvers/*.py", "driver/mpjobs.py"]
+              "driver/solvers/*.py", "driver/solvers/*.c", "driver/mpjobs.py"]
 
 #: the files a job's result depends on, by its kind's group (the kind's name up to the first "_":
 #: "rm_class" is in "rm").  Each group is a part of CODE_FILES; a job's result is recorded with its
@@ -51,7 +51,7 @@ CODE_GROUPS: dict[str, list[str]] = {
             "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py", "driver/data/*.json"],
     # the minimal solvers of DV Tables 1-2 (driver/solvers), whose f+E+λ "paper" strategy is fel's solver;
     # their templates (driver/data/templates/) are named in each spec by content hash instead
-    "mp": ["driver/solvers/*.py", "driver/mpjobs.py", "driver/scenes.py",
+    "mp": ["driver/solvers/*.py", "driver/solvers/*.c", "driver/mpjobs.py", "driver/scenes.py",
            "driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
            "driver/fel_kernel.c", "driver/data/*.json"],
     "probe": ["driver/m2/probe.m2"],
