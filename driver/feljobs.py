@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from .errors import DriverError
+from .histograms import counts, log10_bins
 
 SCENARIOS = ("noise-free", "noise", "sideways")
 
@@ -69,19 +70,12 @@ def run_fel_job(spec: dict[str, Any]) -> dict[str, Any]:
         f_err = np.min(np.where(np.isfinite(f_s), np.abs(f_s - truth["f"][:, None]) / truth["f"][:, None], np.inf),
                        axis=1)
 
-    def hist(values: np.ndarray) -> dict[str, int]:
-        return {str(k): int(c) for k, c in zip(*np.unique(values, return_counts=True))}
-
-    def log_hist(e: np.ndarray) -> dict[str, int]:  # log10 relative error in bins of 0.5 (Figure 1)
-        b = np.where(np.isfinite(e) & (e > 0), np.floor(2 * np.log10(np.where(e > 0, e, 1))) / 2, 99)
-        return {f"{k:g}": int(c) for k, c in zip(*np.unique(b, return_counts=True))}
-
     return {"scenario": scenario, "seed": seed, "count": count, "backend": out["backend"],
             "scene_name": scene_name, "scene_model": model.as_dict(),
-            "real_roots": hist(real), "positive_f": hist(pos),
+            "real_roots": counts(real), "positive_f": counts(pos),
             "failed": int(np.sum(out["failed"])), "unstable": int(np.sum(out["unstable"])),
             "no_close_root": int(np.sum(lam_err > 1e-6)),
-            "log10_err_lam": log_hist(lam_err), "log10_err_f": log_hist(f_err)}
+            "log10_err_lam": log10_bins(lam_err, 2), "log10_err_f": log10_bins(f_err, 2)}  # bins of Figure 1
 
 
 def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:

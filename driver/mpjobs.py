@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .errors import DriverError
+from .histograms import counts, log10_bins
 
 #: the true solution counts as found when F and every unknown are within this relative error
 RELATIVE_TOL = 1e-6
@@ -71,12 +72,6 @@ def floor_runner(shape: tuple[int, int], nr: int, nb: int, chunk: int, count: in
     return run
 
 
-def _log_hist(e: np.ndarray) -> dict[str, int]:
-    b = np.where(np.isfinite(e) & (e > 0), np.floor(10 * np.log10(np.where(e > 0, e, 1))) / 10, 99)
-    b = np.where(e == 0, -20.0, b)
-    return {f"{k:g}": int(c) for k, c in zip(*np.unique(b, return_counts=True))}
-
-
 def run_mp_job(spec: dict[str, Any]) -> dict[str, Any]:
     from .solvers import load_solver, numeric
     from .solvers.scenes import problem_scenes
@@ -123,6 +118,6 @@ def run_mp_job(spec: dict[str, Any]) -> dict[str, Any]:
     return {"problem": s.descriptor, "strategy": s.strategy, "runtime": s.runtime, "seed": spec["seed"], "count": count,
             "shape": list(shape), "basis": nb, "points": s.points, "degree": s.degree,
             "missed": int(np.sum(~(worst <= RELATIVE_TOL))), "failed": failed, "unstable": unstable,
-            "real_roots": {str(k): int(c) for k, c in zip(*np.unique(real, return_counts=True))},
-            "log10_err": {k: _log_hist(err[k]) for k in keys},
+            "real_roots": counts(real),
+            "log10_err": {k: log10_bins(err[k], 10) for k in keys},
             "us_per_instance": 1e6 * t_solve / count, "us_floor": 1e6 * t_floor / count}

@@ -84,7 +84,9 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "to the numpy floor of the same template size measured in turns in the same job (a batched LU "
              "solve of the square block with |R| right-hand sides plus the |B| × |B| eig). Errors: median "
              "log10 relative error at the real solution nearest the truth (bins of 0.1). Missed: no real "
-             "solution within 1e-6 of F and every unknown.", "",
+             "solution within 1e-6 of F and every unknown. Unstable: some root still unconverged after every "
+             "chart (the compiled runtime of the reduced formulation computes and judges the near-real roots "
+             "only; the numpy runtimes judge all).", "",
              f"Profile {prov['profile']}, commit `{prov['git_commit']}`, {prov['date']}; jobs: kind mp.", "",
              "| problem | strategy | points | solutions | template | public | µs / instance | floor µs | ratio "
              "| log10 err F | log10 err unknowns | missed | unstable | scenes |",

@@ -239,6 +239,24 @@ def sideways_pair(rng: np.random.Generator, m: int, model: SceneModel | None = N
 MOTIONS = ("general", "sideways")
 
 
+#: the Levi-Civita symbol: [t]_x = -LEVI . t, the cross-product matrix
+LEVI = np.zeros((3, 3, 3))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    LEVI[_i, _j, _k], LEVI[_i, _k, _j] = 1.0, -1.0
+
+
+def fundamental(R1: np.ndarray, c1: np.ndarray, f1: np.ndarray, R2: np.ndarray, c2: np.ndarray,
+                f2: np.ndarray) -> np.ndarray:
+    """F = K1^-T [t]_x R K2^-1 (unit norm) of camera pairs (R_i world-to-camera, centres c_i,
+    K_i = diag(f_i, f_i, 1)), with x~1^T F x~2 = 0: R = R1 R2^T and t = R1 (c2 - c1) take camera-2
+    coordinates to camera 1's; K^-1 is diag(1/f, 1/f, 1) up to scale."""
+    t = np.einsum("nij,nj->ni", R1, c2 - c1)
+    E = -np.einsum("ijk,nk->nij", LEVI, t) @ np.einsum("nij,nkj->nik", R1, R2)
+    F = E * np.stack([1 / f1, 1 / f1, np.ones_like(f1)], -1)[:, :, None] \
+        * np.stack([1 / f2, 1 / f2, np.ones_like(f2)], -1)[:, None, :]
+    return F / np.linalg.norm(F, axis=(1, 2), keepdims=True)
+
+
 def paper_scenes(n: int, seed: int, motion: str = "general",
                  model: SceneModel | None = None) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """``n`` noise-free scenes: xf (n, 7, 2) in the camera with focal length f, xd (n, 7, 2)
@@ -271,17 +289,8 @@ def paper_scenes(n: int, seed: int, motion: str = "general",
         with np.errstate(divide="ignore", invalid="ignore"):   # rows behind a camera are dropped
             xf = f[:, None, None] * X1[..., :2] / X1[..., 2:]
             xd = distort(X2[..., :2] / X2[..., 2:], lam)
-        # F with (xf, 1)^T F (xu, 1) = 0: camera-2 coordinates to camera-1 coordinates
-        Rrel = np.einsum("nij,nkj->nik", R1, R2)                     # R1 R2^T
-        t = np.einsum("nij,nj->ni", R1, c2 - c1)                      # R1 (c2 - c1)
-        tx = np.zeros((m, 3, 3))
-        tx[:, 0, 1], tx[:, 0, 2], tx[:, 1, 2] = -t[:, 2], t[:, 1], -t[:, 0]
-        tx -= np.swapaxes(tx, 1, 2)
-        K = np.zeros((m, 3, 3))
-        K[:, 0, 0] = K[:, 1, 1] = 1 / f
-        K[:, 2, 2] = 1
-        F = K @ tx @ Rrel
-        F /= np.linalg.norm(F, axis=(1, 2), keepdims=True)
+        # F with (xf, 1)^T F (xu, 1) = 0
+        F = fundamental(R1, c1, f, R2, c2, np.ones(m))
         for arr, val in ((out_f, xf), (out_d, xd), (fs, f), (lams, lam), (Fs, F)):
             arr.extend(val[ok])
     return (np.array(out_f[:n]), np.array(out_d[:n]),

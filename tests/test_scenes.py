@@ -154,3 +154,28 @@ def test_job_command_refuses_a_bad_fel_spec(spec, message):
     p = subprocess.run([sys.executable, "-m", "driver", "job", json.dumps(full)], cwd=REPO_ROOT,
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 1 and message in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def test_the_error_histograms_bin_by_decade_fractions_and_keep_exact_and_missing_apart():
+    from driver.histograms import EXACT, NO_SOLUTION, counts, log10_bins
+    e = np.array([0.0, 1e-12, 2e-12, 9.9e-12, 0.3, np.inf, np.nan])
+    assert log10_bins(e, 2) == {f"{EXACT}": 1, "-12": 2, "-11.5": 1, "-1": 1, f"{NO_SOLUTION}": 2}
+    assert log10_bins(e, 10) == {f"{EXACT}": 1, "-12": 1, "-11.7": 1, "-11.1": 1, "-0.6": 1, f"{NO_SOLUTION}": 2}
+    assert counts(np.array([3, 1, 3])) == {"1": 1, "3": 2}
+
+
+def test_the_fundamental_matrix_of_two_poses_satisfies_the_epipolar_constraint():
+    from driver.scenes import fundamental, look_at, project
+    rng = np.random.default_rng(4)
+    R1, c1 = look_at(rng, 5)
+    R2, c2 = look_at(rng, 5)
+    f1, f2 = rng.uniform(0.5, 2.5, 5), rng.uniform(0.5, 2.5, 5)
+    X = rng.uniform(-10, 10, (5, 6, 3))
+    x = []
+    for R, c, f in ((R1, c1, f1), (R2, c2, f2)):
+        Xc, _ = project(R, c, X)
+        x.append(np.concatenate([f[:, None, None] * Xc[..., :2] / Xc[..., 2:], np.ones((5, 6, 1))], -1))
+    F = fundamental(R1, c1, f1, R2, c2, f2)
+    assert np.allclose(np.linalg.norm(F, axis=(1, 2)), 1)
+    assert np.abs(np.einsum("bki,bij,bkj->bk", x[0], F, x[1])).max() < 1e-12
+    assert np.allclose(np.linalg.det(F), 0, atol=1e-12)

@@ -213,21 +213,19 @@ class Solver:
         real = finite & (np.max(np.abs(m.imag), axis=-1) < imag_tol)
         X, lam = split(tpl, m)
         X = X / np.linalg.norm(X, axis=(-2, -1), keepdims=True)
-        f = focal_length(tpl.model, X.real)
         names = [unknown_name(p) for p in tpl.parameters]
         out: list[list[dict[str, Any]]] = [[] for _ in range(m.shape[0])]
         bs, ks = np.nonzero(finite & (real | return_complex))
         # gathered once and converted to Python numbers in bulk (a dict per solution is the cost)
-        rs = real[bs, ks]
-        Fs = np.where(rs[:, None, None], X[bs, ks].real, X[bs, ks]) if return_complex else X[bs, ks].real
-        cols = [np.where(rs, lam[bs, ks, q].real, np.nan).tolist() if not return_complex else
-                [float(v.real) if r else complex(v) for v, r in zip(lam[bs, ks, q].tolist(), rs.tolist())]
+        rs, Fs, lams = real[bs, ks], X[bs, ks], lam[bs, ks]
+        cols = [np.where(rs, lams[:, q].real, np.nan).tolist() if not return_complex else
+                [float(v.real) if r else complex(v) for v, r in zip(lams[:, q].tolist(), rs.tolist())]
                 for q in range(len(names))]
         if "f" in self.unknowns:
             names = names + ["f"]
-            cols.append(np.where(rs, f[bs, ks], np.nan).tolist())
+            cols.append(np.where(rs, focal_length(tpl.model, Fs.real), np.nan).tolist())
         for i, (b, r, rr) in enumerate(zip(bs.tolist(), rs.tolist(), res[bs, ks].tolist())):
-            sol: dict[str, Any] = {"F": Fs[i] if r else X[b, ks[i]]}
+            sol: dict[str, Any] = {"F": Fs[i].real if r else Fs[i]}
             for nm, c in zip(names, cols):
                 sol[nm] = c[i]
             sol["real"], sol["residual"] = r, rr

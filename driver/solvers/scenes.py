@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..scenes import SCENE_MODELS, DEFAULT_SCENE, SceneModel, SceneModelError, distort, look_at, project
+from ..scenes import SCENE_MODELS, DEFAULT_SCENE, SceneModel, SceneModelError, distort, fundamental, look_at, project
 from .recover import unknown_name
 from .template import ProblemTemplate
 
@@ -61,7 +61,7 @@ def problem_scenes(tpl: ProblemTemplate, n: int, seed: int, model: SceneModel | 
                         u1 = distort(u1, lam[p])
                     else:
                         u2 = distort(u2, lam[p])
-        F = _fundamental(R1, c1, f1, R2, c2, f2)
+        F = fundamental(R1, c1, f1, R2, c2, f2)
         x1s.extend(u1[ok])
         x2s.extend(u2[ok])
         truth["F"].extend(F[ok])
@@ -70,24 +70,6 @@ def problem_scenes(tpl: ProblemTemplate, n: int, seed: int, model: SceneModel | 
         if "f" in truth:
             truth["f"].extend(f[ok])
     return (np.array(x1s[:n]), np.array(x2s[:n]), {key: np.array(v[:n]) for key, v in truth.items()})
-
-
-#: the Levi-Civita symbol: [t]_x = -LEVI . t, the cross-product matrix
-LEVI = np.zeros((3, 3, 3))
-for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-    LEVI[_i, _j, _k], LEVI[_i, _k, _j] = 1.0, -1.0
-
-
-def _fundamental(R1: np.ndarray, c1: np.ndarray, f1: np.ndarray, R2: np.ndarray, c2: np.ndarray,
-                 f2: np.ndarray) -> np.ndarray:
-    """F = K1^-T [t]_x R K2^-1 (unit norm) of camera pairs (R_i world-to-camera, centres c_i): R = R1 R2^T
-    and t = R1 (c2 - c1) take camera-2 coordinates to camera 1's; K = diag(f, f, 1), so
-    K^-1 is diag(1/f, 1/f, 1) up to scale."""
-    t = np.einsum("nij,nj->ni", R1, c2 - c1)
-    E = -np.einsum("ijk,nk->nij", LEVI, t) @ np.einsum("nij,nkj->nik", R1, R2)
-    F = E * np.stack([1 / f1, 1 / f1, np.ones_like(f1)], -1)[:, :, None] \
-        * np.stack([1 / f2, 1 / f2, np.ones_like(f2)], -1)[:, None, :]
-    return F / np.linalg.norm(F, axis=(1, 2), keepdims=True)
 
 
 def errors(sols: list[dict[str, Any]], truth: dict[str, Any]) -> dict[str, float] | None:
