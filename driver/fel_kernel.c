@@ -23,6 +23,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kernels.h"
+
 typedef long long i64;
 
 /* Householder QR of the 12x7 matrix C^T (7 reflections): the last 5 columns of Q are an
@@ -169,11 +171,7 @@ void fel_fill(i64 k, const double *xf, const double *xd, const double *chart, co
 
 /* The Newton refinement, written once for real and once for complex scalars (a real root, exactly
  * real from dgeev, stays real under the steps: real arithmetic is about four times cheaper).
- * ABS2 is |x|^2, CONJ the conjugate. */
-#define ABS2_R(x) ((x) * (x))
-#define CONJ_R(x) (x)
-#define ABS2_C(x) (creal(x) * creal(x) + cimag(x) * cimag(x))
-#define CONJ_C(x) conj(x)
+ * ABS2 is |x|^2, CONJ the conjugate (driver/kernels.h). */
 #define DEFINE_REFINE(SUF, S, ABS2, CONJ)                                                              \
 /* the ten generators at m (13 coordinates, m[12] = 1) and, if Df is given, their gradients (rows of \
  * 13, the last one scratch) */                                                                       \
@@ -319,21 +317,6 @@ static void refine_root(const struct tables *T, const double *N, double complex 
     }
 }
 
-/* LAPACK, through the pointers of the library numpy itself uses (found by driver/felkernel.py);
- * LAPACK_INT is its integer (int or 64-bit), set when this file is compiled.  Character
- * arguments get their hidden lengths appended (gfortran's convention; ignored by C routines). */
-#ifndef LAPACK_INT
-#define LAPACK_INT int
-#endif
-typedef LAPACK_INT li;
-typedef void (*getrf_t)(li *, li *, double *, li *, li *, li *);
-typedef void (*getrs_t)(char *, li *, li *, double *, li *, li *, double *, li *, li *, size_t);
-typedef void (*geev_t)(char *, char *, li *, double *, li *, double *, double *, double *, li *, double *, li *,
-                       double *, li *, li *, size_t, size_t);
-typedef void (*gemm_t)(char *, char *, li *, li *, li *, double *, double *, li *, double *, li *, double *,
-                       double *, li *, size_t, size_t);
-struct lapack { getrf_t getrf; getrs_t getrs; geev_t geev; gemm_t gemm; };
-
 /* The eigenvalue stage and the refinement per instance, for k instances (xf, xd: k x 7 x 2):
  * fill the template, LU of its square block and the normal forms of R in B (the transposed
  * system against the |R| unit vectors, as in minimal._eigen_stage), the action matrix, dgeev,
@@ -368,46 +351,14 @@ void fel_solve(i64 k, const double *xf, const double *xd, const double *chart, c
         unsigned char *ref = refined + nb * b;
         status[b] = 0;
         fill_one(T, xf + 14 * b, xd + 14 * b, chart, 1, N, cf, at, ab);
-        /* the square block is block upper triangular in the permuted order, its transpose block
-         * lower triangular: LU of each diagonal block of the transpose alone (3 blocks of 88, 12,
-         * 3 for the shipped template: 62% of the flops of one LU of 103).  The transpose, as in
-         * numpy's solve of the transposed system: partial pivoting over the template's columns.
-         * (With the LU of the block itself and dgetrs 'T', the first chart lost the true root
-         * in 3.8% of 20 000 noise-free scenes instead of 2.8%, and 0.164% instead of 0.144% of
-         * 50 000 after all charts.) */
-        for (i64 q = 0; q < T->nblk && !status[b]; q++) {
-            li o = (li)T->blk_off[q], n = (li)(T->blk_off[q + 1] - T->blk_off[q]);
-            L->getrf(&n, &n, at + o + nsq * o, &nsq, ipiv + o, &info);
-            if (info != 0) status[b] = 1;
-        }
+        /* the action matrix from the blocks (kernels.h): LU of the diagonal blocks of the square
+         * block's transpose alone (3 blocks of 88, 12, 3 for the shipped template: 62% of the
+         * flops of one LU of 103).  (With the LU of the block itself and dgetrs 'T', the first
+         * chart lost the true root in 3.8% of 20 000 noise-free scenes instead of 2.8%, and
+         * 0.164% instead of 0.144% of 50 000 after all charts.) */
+        status[b] = action_matrix(L, nsq, (li)T->ne, nb, T->nblk, T->blk_off, T->col_pos, T->action_rows, at, ab, W,
+                                  NF, ipiv, M);
         if (!status[b]) {
-            /* forward substitution by blocks for the |R| unit vectors (the R columns, at their
-             * permuted positions) */
-            memset(W, 0, sizeof(double) * nsq * nr);
-            for (li j = 0; j < nr; j++) W[T->col_pos[T->ne + j] + nsq * j] = 1.0;
-            for (i64 q = 0; q < T->nblk; q++) {
-                li o = (li)T->blk_off[q], n = (li)(T->blk_off[q + 1] - T->blk_off[q]);
-                double minus1 = -1.0, one1 = 1.0;
-                for (i64 p = 0; p < q; p++) {  /* minus block (q, p) of the transpose times part p */
-                    li op = (li)T->blk_off[p], np_ = (li)(T->blk_off[p + 1] - T->blk_off[p]);
-                    L->gemm("N", "N", &n, &nr, &np_, &minus1, at + o + nsq * op, &nsq, W + op, &nsq, &one1,
-                            W + o, &nsq, 1, 1);
-                }
-                L->getrs("N", &n, &nr, at + o + nsq * o, &nsq, ipiv + o, W + o, &nsq, &info, 1);
-            }
-            /* the normal forms NF = -W^T A_B (nr x nb, row-major: the column-major nb x nr matrix
-             * -A_B^T W, A_B being stored row-major, both in the permuted row order), then the
-             * action matrix, column-major: row j is e_t or the normal form NF[-1 - t] */
-            double minus = -1.0, zero = 0.0;
-            li nrow = (li)T->nrow;
-            L->gemm("N", "N", &nb, &nr, &nrow, &minus, ab, &nb, W, &nsq, &zero, NF, &nb, 1, 1);
-            memset(M, 0, sizeof(double) * nb * nb);
-            for (li j = 0; j < nb; j++) {
-                i64 t = T->action_rows[j];
-                if (t >= 0) M[j + nb * t] = 1.0;
-                else
-                    for (li c = 0; c < nb; c++) M[j + nb * c] = NF[nb * (-1 - t) + c];
-            }
             L->geev("N", "V", &nb, M, &nb, wr, wi, VL, &one, VR, &nb, work, &lwork, &info, 1, 1);
             if (info != 0) status[b] = 2;
         }

@@ -69,7 +69,10 @@ class Lapack:
 #: (prefix, suffix, 64-bit integers) of the symbol naming schemes tried, in this order: numpy's
 #: wheels (scipy-openblas64: scipy_dgetrf_64_), ILP64 OpenBLAS builds, then plain LP64 LAPACK
 _SCHEMES = [("scipy_", "_64_", True), ("", "_64_", True), ("scipy_", "_", False), ("", "_", False)]
-_ROUTINES = ("getrf", "getrs", "geev", "gemm")
+#: the LAPACK routines of struct lapack (driver/kernels.h, shared with driver/solvers/kernel.c), in its order
+ROUTINES = ("getrf", "getrs", "geev", "gemm", "gebal", "gehrd", "hseqr", "hsein", "ormhr", "gebak")
+#: the header both kernels include (part of the build's hash)
+HEADER = Path(__file__).resolve().parent / "kernels.h"
 
 
 def numpy_lapack() -> Lapack | None:
@@ -93,7 +96,7 @@ def numpy_lapack() -> Lapack | None:
         except OSError:
             continue
         for prefix, suffix, int64 in _SCHEMES:
-            names = {r: f"{prefix}d{r}{suffix}" for r in _ROUTINES}
+            names = {r: f"{prefix}d{r}{suffix}" for r in ROUTINES}
             if all(hasattr(lib, n) for n in names.values()):
                 return Lapack(path, names, int64)
     return None
@@ -107,7 +110,7 @@ def build(target_dir: Path | None = None, int64: bool = True, source: Path = SOU
     if cc is None:
         raise KernelBuildError("no C compiler found (set CC, or install gcc)")
     flags = FLAGS + [f"-DLAPACK_INT={'long long' if int64 else 'int'}"]
-    src = source.read_bytes()
+    src = source.read_bytes() + HEADER.read_bytes()
     tag = hashlib.sha256(src + " ".join(flags).encode()).hexdigest()[:16]
     out_dir = target_dir or cache_dir()
     lib = out_dir / f"{source.stem}-{tag}.so"
@@ -141,8 +144,8 @@ class _CTables(ctypes.Structure):
                 ("nblk", _i64), ("blk_off", _ptr)]
 
 
-class _CLapack(ctypes.Structure):
-    _fields_ = [(r, _ptr) for r in _ROUTINES]
+class CLapack(ctypes.Structure):
+    _fields_ = [(r, _ptr) for r in ROUTINES]
 
 
 @dataclass(frozen=True)
@@ -187,14 +190,14 @@ class Kernel:
     def __init__(self, lib: ctypes.CDLL, lapack: Lapack) -> None:
         self.lapack = lapack
         self._lapack_lib = ctypes.CDLL(lapack.path)
-        self._lapack = _CLapack(*[ctypes.cast(getattr(self._lapack_lib, lapack.symbols[r]), _ptr) for r in _ROUTINES])
+        self._lapack = CLapack(*[ctypes.cast(getattr(self._lapack_lib, lapack.symbols[r]), _ptr) for r in ROUTINES])
         ref = ctypes.POINTER(_CTables)
         self._fill = lib.fel_fill
         self._fill.restype = None
         self._fill.argtypes = [_i64, _ptr, _ptr, _ptr, ref, _ptr, _ptr, _ptr, _ptr]
         self._solve = lib.fel_solve
         self._solve.restype = None
-        self._solve.argtypes = [_i64, _ptr, _ptr, _ptr, ref, ctypes.POINTER(_CLapack), ctypes.c_double, _i64, _i64,
+        self._solve.argtypes = [_i64, _ptr, _ptr, _ptr, ref, ctypes.POINTER(CLapack), ctypes.c_double, _i64, _i64,
                                 _ptr, _ptr, _ptr, _ptr, _ptr]
 
     def fill(self, t: Tables, xf: np.ndarray, xd: np.ndarray, chart: np.ndarray | None

@@ -31,7 +31,7 @@ CODE_FILES = ["AlgebraicVision.m2", "DistortionVarieties.m2", "DistortionVarieti
               "RigidMultiview/*.m2", "driver/m2/*.m2",
               # the numpy jobs: solver, its template, scenes
               "driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
-              "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py", "driver/histograms.py",
+              "driver/fel_kernel.c", "driver/kernels.h", "driver/scenes.py", "driver/feljobs.py", "driver/histograms.py",
               "driver/interp.py", "driver/rigidsamples.py", "driver/modp.py", "driver/interpjobs.py", "driver/data/*.json",
               # the minimal solvers of Tables 1-2 (their templates are named in the specs by hash)
               "driver/solvers/*.py", "driver/solvers/*.c", "driver/mpjobs.py"]
@@ -48,12 +48,13 @@ CODE_GROUPS: dict[str, list[str]] = {
            "driver/m2/rm_jobs.m2", "driver/m2/cameras.m2", "driver/interp.py", "driver/rigidsamples.py",
            "driver/modp.py", "driver/interpjobs.py"],
     "fel": ["driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
-            "driver/fel_kernel.c", "driver/scenes.py", "driver/feljobs.py", "driver/histograms.py", "driver/data/*.json"],
+            "driver/fel_kernel.c", "driver/kernels.h", "driver/scenes.py", "driver/feljobs.py", "driver/histograms.py",
+            "driver/data/*.json"],
     # the minimal solvers of DV Tables 1-2 (driver/solvers), whose f+E+λ "paper" strategy is fel's solver;
     # their templates (driver/data/templates/) are named in each spec by content hash instead
     "mp": ["driver/solvers/*.py", "driver/solvers/*.c", "driver/mpjobs.py", "driver/histograms.py", "driver/scenes.py",
            "driver/minimal.py", "driver/feltemplate.py", "driver/felnumpy.py", "driver/felkernel.py",
-           "driver/fel_kernel.c", "driver/data/*.json"],
+           "driver/fel_kernel.c", "driver/kernels.h", "driver/data/*.json"],
     "probe": ["driver/m2/probe.m2"],
 }
 

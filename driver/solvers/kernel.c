@@ -26,29 +26,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef long long i64;
+#include "../kernels.h"
 
-#ifndef LAPACK_INT
-#define LAPACK_INT int
-#endif
-typedef LAPACK_INT li;
-typedef void (*getrf_t)(li *, li *, double *, li *, li *, li *);
-typedef void (*getrs_t)(char *, li *, li *, double *, li *, li *, double *, li *, li *, size_t);
-typedef void (*geev_t)(char *, char *, li *, double *, li *, double *, double *, double *, li *, double *, li *,
-                       double *, li *, li *, size_t, size_t);
-typedef void (*gemm_t)(char *, char *, li *, li *, li *, double *, double *, li *, double *, li *, double *,
-                       double *, li *, size_t, size_t);
-typedef void (*gebal_t)(char *, li *, double *, li *, li *, li *, double *, li *, size_t);
-typedef void (*gehrd_t)(li *, li *, li *, double *, li *, double *, double *, li *, li *);
-typedef void (*hseqr_t)(char *, char *, li *, li *, li *, double *, li *, double *, double *, double *, li *,
-                        double *, li *, li *, size_t, size_t);
-typedef void (*hsein_t)(char *, char *, char *, li *, li *, double *, li *, double *, double *, double *, li *,
-                        double *, li *, li *, li *, double *, li *, li *, li *, size_t, size_t, size_t);
-typedef void (*ormhr_t)(char *, char *, li *, li *, li *, li *, double *, li *, double *, double *, li *,
-                        double *, li *, li *, size_t, size_t);
-typedef void (*gebak_t)(char *, char *, li *, li *, li *, double *, li *, double *, li *, li *, size_t, size_t);
-struct lapack { getrf_t getrf; getrs_t getrs; geev_t geev; gemm_t gemm; gebal_t gebal; gehrd_t gehrd;
-                hseqr_t hseqr; hsein_t hsein; ormhr_t ormhr; gebak_t gebak; };
+typedef long long i64;
 
 /* The eigenvectors of the near-real eigenvalues of the nb x nb matrix M (column-major, destroyed)
  * only: balancing, Hessenberg form, its eigenvalues (dhseqr, no Schur vectors), inverse
@@ -211,35 +191,11 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
                 if (c < nsq) at[T->col_pos[c] + nsq * r] = v;
                 else ab[nb * r + (c - nsq)] = v;
             }
-            /* 3. LU of the diagonal blocks, forward substitution by blocks for the R unit vectors */
-            for (i64 q = 0; q < T->nblk && !status[b]; q++) {
-                li o = (li)T->blk_off[q], n = (li)(T->blk_off[q + 1] - T->blk_off[q]);
-                L->getrf(&n, &n, at + o + nsq * o, &nsq, ipiv + o, &info);
-                if (info != 0) status[b] = 1;
-            }
+            /* 3. the action matrix (kernels.h: LU of the diagonal blocks, normal forms of R) */
+            status[b] = action_matrix(L, nsq, (li)T->ne, nb, T->nblk, T->blk_off, T->col_pos, T->action_rows, at, ab,
+                                      W, NF, ipiv, M);
         }
         if (!status[b]) {
-            memset(W, 0, sizeof(double) * nsq * nr);
-            for (li j = 0; j < nr; j++) W[T->col_pos[T->ne + j] + nsq * j] = 1.0;
-            double minus1 = -1.0, one1 = 1.0, zero = 0.0;
-            for (i64 q = 0; q < T->nblk; q++) {
-                li o = (li)T->blk_off[q], n = (li)(T->blk_off[q + 1] - T->blk_off[q]);
-                for (i64 p = 0; p < q; p++) {
-                    li op = (li)T->blk_off[p], np_ = (li)(T->blk_off[p + 1] - T->blk_off[p]);
-                    L->gemm("N", "N", &n, &nr, &np_, &minus1, at + o + nsq * op, &nsq, W + op, &nsq, &one1,
-                            W + o, &nsq, 1, 1);
-                }
-                L->getrs("N", &n, &nr, at + o + nsq * o, &nsq, ipiv + o, W + o, &nsq, &info, 1);
-            }
-            /* NF = -W^T A_B (nr x nb row-major), the action matrix (column-major), its eigenvectors */
-            L->gemm("N", "N", &nb, &nr, &nsq, &minus1, ab, &nb, W, &nsq, &zero, NF, &nb, 1, 1);
-            memset(M, 0, sizeof(double) * nb * nb);
-            for (li j = 0; j < nb; j++) {
-                i64 t = T->action_rows[j];
-                if (t >= 0) M[j + nb * t] = 1.0;
-                else
-                    for (li c = 0; c < nb; c++) M[j + nb * c] = NF[nb * (-1 - t) + c];
-            }
             int finite = 1;
             for (li j = 0; j < nb * nb; j++) finite &= isfinite(M[j]);
             if (!finite) status[b] = 1;
@@ -286,10 +242,6 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
  * index n meaning the factor 1), of generator owner[t]; scale[g] is g's sum of |coefficients|. */
 struct ptables { i64 n, ngen, nterm, dmax; const i64 *fac; const double *coef; const i64 *owner; const double *scale; };
 
-#define ABS2_R(x) ((x) * (x))
-#define CONJ_R(x) (x)
-#define ABS2_C(x) (creal(x) * creal(x) + cimag(x) * cimag(x))
-#define CONJ_C(x) conj(x)
 #define DEFINE_POLISH(SUF, S, ABS2, CONJ)                                                             \
 /* the generators at m (n + 1 entries, m[n] = 1) and, if D is given, their gradients (ngen x (n+1)) */\
 static void eval_##SUF(const struct ptables *T, const S *m, S *f, S *D)                               \

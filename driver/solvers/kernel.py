@@ -170,25 +170,16 @@ def polish_tables(tb: PolishTables) -> PTables:
                    _i(np.concatenate(owners)), np.ascontiguousarray(tb.scales, dtype=float))
 
 
-#: the LAPACK routines kernel.c calls (struct lapack), named as numpy's library names dgetrf
-ROUTINES = ("getrf", "getrs", "geev", "gemm", "gebal", "gehrd", "hseqr", "hsein", "ormhr", "gebak")
-
-
-class _CLapack(ctypes.Structure):
-    _fields_ = [(r, _ptr) for r in ROUTINES]
-
-
 class Kernel:
-    """kernel.c loaded, with numpy's LAPACK."""
+    """kernel.c loaded, with numpy's LAPACK (struct lapack of driver/lapack.h)."""
 
     def __init__(self, lib: ctypes.CDLL, lapack: felkernel.Lapack) -> None:
         self._lapack_lib = ctypes.CDLL(lapack.path)
-        getrf = lapack.symbols["getrf"]
-        self._lapack = _CLapack(*[ctypes.cast(getattr(self._lapack_lib, getrf.replace("getrf", r)), _ptr)
-                                  for r in ROUTINES])
+        self._lapack = felkernel.CLapack(*[ctypes.cast(getattr(self._lapack_lib, lapack.symbols[r]), _ptr)
+                                           for r in felkernel.ROUTINES])
         self._solve = lib.tpl_solve
         self._solve.restype = None
-        self._solve.argtypes = [_i64, _ptr, ctypes.POINTER(_RTables), ctypes.POINTER(_CLapack), ctypes.c_double,
+        self._solve.argtypes = [_i64, _ptr, ctypes.POINTER(_RTables), ctypes.POINTER(felkernel.CLapack), ctypes.c_double,
                                 _i64, _ptr, _ptr, _ptr, _ptr, _ptr, _ptr]
         self._polish = lib.polish_points
         self._polish.restype = None
@@ -273,5 +264,5 @@ def load() -> Kernel | None:
         return None
     try:
         return Kernel(ctypes.CDLL(str(felkernel.build(int64=lapack.int64, source=SOURCE))), lapack)
-    except (felkernel.KernelBuildError, OSError, AttributeError, subprocess.SubprocessError):
+    except (felkernel.KernelBuildError, OSError, subprocess.SubprocessError):
         return None
