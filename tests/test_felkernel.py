@@ -21,7 +21,7 @@ def kernel():
 
 def test_numpy_lapack_is_found_with_its_integer_width():
     lapack = felkernel.numpy_lapack()
-    assert lapack is not None and set(lapack.symbols) == set(felkernel._ROUTINES)
+    assert lapack is not None and set(lapack.symbols) == set(felkernel.ROUTINES)
     # numpy's wheels use 64-bit LAPACK integers and name their symbols ..._64_
     assert lapack.int64 == lapack.symbols["getrf"].endswith("_64_")
 

@@ -22,6 +22,11 @@ the parameters; :mod:`driver.solvers.reduced`, its roots polished on X_[u] by
 greedy row removal, ``BasisSelection => "Greedy"``: the smallest templates); f+E+λ has also ``"paper"`` (Section 5's 103 x 126 template with
 its compiled kernel, :func:`driver.minimal.solve_f_e_lambda`), its default until the general
 one measures better.
+
+The reduced and greedy templates run in a compiled kernel (:mod:`driver.solvers.kernel`, built
+with the system's C compiler at first use) where one can be built, in numpy elsewhere;
+``load_solver(..., backend="numpy")`` forces numpy, ``backend="c"`` the kernel, and
+``Solver.runtime`` says which one runs.
 """
 
 from __future__ import annotations

@@ -157,6 +157,7 @@ class PTables:
 
 @lru_cache(maxsize=32)
 def polish_tables(tb: PolishTables) -> PTables:
+    """The generators of X_[u] of :mod:`driver.solvers.polish` as one padded list of terms."""
     facs, coefs, owners = [], [], []
     for factors, own, _ in tb.degrees:
         o = own.tocoo()
@@ -171,7 +172,7 @@ def polish_tables(tb: PolishTables) -> PTables:
 
 
 class Kernel:
-    """kernel.c loaded, with numpy's LAPACK (struct lapack of driver/lapack.h)."""
+    """kernel.c loaded, with numpy's LAPACK (struct lapack of driver/kernels.h)."""
 
     def __init__(self, lib: ctypes.CDLL, lapack: felkernel.Lapack) -> None:
         self._lapack_lib = ctypes.CDLL(lapack.path)

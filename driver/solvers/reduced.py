@@ -9,7 +9,9 @@ monomial of v is one of y).  The template is filled, reduced and its action matr
 eigenvectors give y at the roots, hence m; :mod:`driver.solvers.polish` refines the near-real
 ones on X_[u] itself.  Charts are rotations of the two images about their centres: they keep the distortion
 model (|x|^2 and K = diag(f, f, 1) are invariant) and so the template's structure, and change
-its numbers.
+its numbers.  :func:`solve_chart` runs the compiled kernel (:mod:`driver.solvers.kernel`) instead
+where the solver has one: the same steps per instance, with the eigenvectors of the near-real
+roots only.
 """
 
 from __future__ import annotations
