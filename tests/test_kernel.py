@@ -149,3 +149,22 @@ def test_an_mp_job_records_its_runtime():
     from driver.mpjobs import run_mp_job
     r = run_mp_job({"kind": "mp", "problem": "F+lambda", "strategy": "greedy", "seed": 1, "count": 5})
     assert r["runtime"] == "c" and r["missed"] == 0
+
+
+def test_the_block_form_of_the_lu_is_kept_only_where_it_saves_half_the_flops():
+    # one 8 x 8 block and two 1 x 1 blocks (upper triangular couplings): 8^3 + 2 > 10^3 / 2
+    big = np.triu(np.ones((10, 10), dtype=bool))
+    big[:8, :8] = True
+    row, col, off = kernel.lu_blocks(big)
+    assert off.tolist() == [0, 10] and row.tolist() == col.tolist() == list(range(10))
+    # five 2 x 2 blocks: 5 * 8 <= 500, the block form, each block irreducible
+    small = np.triu(np.ones((10, 10), dtype=bool))
+    for i in range(0, 10, 2):
+        small[i + 1, i] = True
+    row, col, off = kernel.lu_blocks(small)
+    assert np.diff(off).tolist() == [2] * 5
+    assert sorted(row.tolist()) == sorted(col.tolist()) == list(range(10))
+    # the solvers: lambda+E+lambda reduced (87 + six 1 x 1 blocks before) is one LU now; f+E+lambda
+    # greedy keeps its 15 blocks
+    assert len(load_solver("lambda+E+lambda", "reduced").compiled[1].blk_off) == 2
+    assert len(load_solver("f+E+lambda", "greedy").compiled[1].blk_off) == 16

@@ -39,7 +39,7 @@ import numpy as np
 
 # one convergence policy for every solver: Section 5's thresholds and charts (chosen and
 # explained in driver.minimal)
-from ..minimal import N_CHARTS, NEAR_REAL, RESIDUAL_TOL, UNREFINED_TOL
+from ..minimal import BACKENDS, N_CHARTS, NEAR_REAL, RESIDUAL_TOL, UNREFINED_TOL
 from . import kernel, numeric, polish, reduced
 from .recover import focal_length, split, unknown_name
 from .template import TEMPLATES, ProblemTemplate, TemplateError, load_template, template_path
@@ -86,6 +86,8 @@ class Solver:
     compiled: tuple[kernel.Kernel, kernel.Tables] | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise SolverInputError(f"unknown backend {self.backend!r}; expected one of {', '.join(BACKENDS)}")
         focal = ("f",) if self.template.model in ("G", "G'", "G''") else ()
         self.unknowns = tuple(unknown_name(p) for p in self.template.parameters) + focal
         if self.strategy == "paper":
@@ -274,6 +276,4 @@ def load_solver(descriptor: str, strategy: str | None = None, template: str | No
         raise SolverInputError(f"{d}: {exc}") from exc
     if tpl.descriptor != d:
         raise SolverInputError(f"{path}: a template of {tpl.descriptor}, not of {d}")
-    if backend not in kernel.BACKENDS:
-        raise SolverInputError(f"unknown backend {backend!r}; expected one of {', '.join(kernel.BACKENDS)}")
     return Solver(d, strategy, tpl, backend)

@@ -26,9 +26,6 @@ from .polish import PolishTables
 from .template import ProblemTemplate
 
 SOURCE = Path(__file__).resolve().parent / "kernel.c"
-#: the runtimes of the reduced formulation: "c" this kernel, "numpy" driver.solvers.reduced's
-#: numpy code, "auto" the kernel where it can be built and the template is square
-BACKENDS = ("auto", "c", "numpy")
 
 _i64 = ctypes.c_longlong
 _ptr = ctypes.c_void_p
@@ -120,6 +117,20 @@ def products(tpl: ProblemTemplate) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return idx, np.array([c for _, _, c in keep]), np.array([t for t, _, _ in keep], dtype=np.int64)
 
 
+def lu_blocks(pattern: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Row and column positions and block offsets for the LU of the square block with nonzero
+    pattern ``pattern``: its block triangular form (felkernel.block_triangular) where that at least
+    halves the LU's flops (sum of n_i^3 <= n^3 / 2), else one block in the template's order.  The
+    block form forces the pivots of its small blocks; where it saves little, partial pivoting over
+    the whole block is the stabler choice (lambda+E+lambda reduced: 87 + six 1 x 1 blocks, 21 of
+    400 scenes with an unstable solution against 1 with one LU)."""
+    row_pos, col_pos, blk_off = felkernel.block_triangular(pattern)
+    n = pattern.shape[0]
+    if 2 * int(np.sum(np.diff(blk_off) ** 3)) <= n ** 3:
+        return row_pos, col_pos, blk_off
+    return np.arange(n, dtype=np.int64), np.arange(n, dtype=np.int64), np.array([0, n], dtype=np.int64)
+
+
 @lru_cache(maxsize=32)
 def tables(tpl: ProblemTemplate) -> Tables | None:
     """The kernel's tables of a reduced template; None for a template that is not square (more
@@ -131,7 +142,7 @@ def tables(tpl: ProblemTemplate) -> Tables | None:
     pattern = np.zeros((nsq, nsq), dtype=bool)
     inside = tpl.fill_index[:, 1] < nsq
     pattern[tpl.fill_index[inside, 0], tpl.fill_index[inside, 1]] = True
-    row_pos, col_pos, blk_off = felkernel.block_triangular(pattern)
+    row_pos, col_pos, blk_off = lu_blocks(pattern)
     return Tables(nx=len(tpl.reduced.pivots) * len(tpl.reduced.free) + 1, pidx=_i(idx), pcoef=np.ascontiguousarray(coef),
                   ptgt=_i(tgt), ncoef=len(tpl.degrees) * len(tpl.reduced.ymonomials), fill=_i(tpl.fill_index),
                   nsq=nsq, nb=len(tpl.basis), ne=tpl.n_e, s=tpl.s, action_rows=_i(tpl.action_rows),
@@ -219,11 +230,10 @@ class KernelUnavailable(RuntimeError):
 
 
 def runtime(tpl: ProblemTemplate, backend: str) -> tuple[Kernel, Tables] | None:
-    """The kernel and the template's tables for ``backend`` (one of :data:`BACKENDS`), or None for
-    the numpy runtime ("numpy"; "auto" where the kernel cannot be built or the template is not a
-    square one of the reduced formulation).  Raises KernelUnavailable for "c" in those cases."""
-    if backend not in BACKENDS:
-        raise KernelUnavailable(f"unknown backend {backend!r}; expected one of {', '.join(BACKENDS)}")
+    """The kernel and the template's tables for ``backend`` (one of driver.minimal.BACKENDS, checked
+    by load_solver), or None for the numpy runtime ("numpy"; "auto" where the kernel cannot be built
+    or the template is not a square one of the reduced formulation).  Raises KernelUnavailable for
+    "c" in those cases."""
     if backend == "numpy":
         return None
     tb = tables(tpl) if tpl.reduced is not None else None
