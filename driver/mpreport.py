@@ -52,10 +52,12 @@ def _size(t: list[int] | None) -> str:
     return "none found" if not t else f"{t[0]} × {t[1]}"
 
 
-def _public(row: dict[str, Any]) -> str:
-    """The smallest public template, and the public standard-basis one where it is larger."""
-    best, std = row.get("template"), row.get("standard")
-    return _size(best) + (f" (std {_size(std)})" if std and std != best else "")
+def _public(row: dict[str, Any], solutions: int | None = None) -> str:
+    """The smallest public template (with its spurious eigenvalues, where its eigenvalue problem is
+    larger than the problem's ``solutions``), and the public standard-basis one where it is larger."""
+    best, std, eig = row.get("template"), row.get("standard"), row.get("eigenvalues")
+    spurious = f", {eig} eigenvalues: {eig - solutions} spurious" if best and eig and solutions and eig > solutions else ""
+    return _size(best) + spurious + (f" (std {_size(std)})" if std and std != best else "")
 
 
 def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any]) -> Path:
@@ -74,8 +76,9 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "carry it, each λ uniform in [−0.7, 0] — our choice for the problems other than f+E+λ). "
              "Points and solutions are those of the exported template, computed by M2, checked against "
              "Tables 1–2 (✓). Templates: ours (rows × columns, |B| = size of the action matrix) against the "
-             "smallest public one we know of and, in brackets, the public one in a standard monomial basis "
-             "(`tables/literature/`, not from the paper). Strategy: template = the null-space formulation, "
+             "smallest public one we know of (with the number of its eigenvalues where some are spurious: a redundant "
+             "solving set, the solutions filtered afterwards) and, in brackets, the public one in a standard monomial basis "
+             "(`tables/literature/`, not from the paper; the public solvers use the action of 1/z, z an unknown). Strategy: template = the null-space formulation, "
              "reduced = the reduced formulation (`Formulation => \"Reduced\"`), greedy = the same with the basis chosen "
              "by greedy row removal (`BasisSelection => \"Greedy\"`), paper = Section 5's solver; in brackets the "
              "runtime: c = compiled (`driver/solvers/kernel.c` for the reduced formulation, `driver/fel_kernel.c` "
@@ -97,11 +100,11 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
         ref = paper.get(problem, {})
         if key not in rows:
             if key in wanted:
-                lines.append(f"| {problem} | {strategy} | | | not computed | {_public(lit[problem])} "
+                lines.append(f"| {problem} | {strategy} | | | not computed | {_public(lit[problem], ref.get('deg_Xu'))} "
                              "| | | | | | | | |")
             elif strategy == "template" and f"{problem}/reduced" not in rows:
                 lines.append(f"| {problem} | — | {ref.get('dim_Xu', '')} | {ref.get('deg_Xu', '')} (paper) | "
-                             f"no template yet | {_public(lit[problem])} | | | | | | | | |")
+                             f"no template yet | {_public(lit[problem], ref.get('deg_Xu'))} | | | | | | | | |")
             continue
         r = rows[key]
         ok = lambda ours, theirs: f"{ours} ✓" if ours == theirs else f"{ours} ✗ (paper {theirs})"  # noqa: E731
@@ -109,7 +112,7 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
         runtime = f" ({r['runtime']})" if r.get("runtime") else ""
         lines.append(
             f"| {problem} | {strategy}{runtime} | {ok(r['points'], ref.get('dim_Xu'))} | {ok(r['degree'], ref.get('deg_Xu'))} "
-            f"| {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {_public(lit[problem])} "
+            f"| {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {_public(lit[problem], r['degree'])} "
             f"| {r['us_per_instance']:.0f} | {r['us_floor']:.0f} | {r['ratio_to_floor']:.2f} "
             f"| {r['median_log10_err']['F']:g} | {unknowns} | {100 * r['missed'] / r['n']:.2f}% "
             f"| {100 * r['unstable'] / r['n']:.2f}% | {r['n']} |")

@@ -226,6 +226,15 @@ def test_the_minimal_sweep_writes_its_table(tmp_path):
     assert "**F+lambda/template** (1000 scenes)" in text
 
 
+def test_the_public_column_names_the_spurious_eigenvalues_of_a_redundant_template():
+    import json
+    from driver.mpreport import LITERATURE, _public
+    lit = json.loads(LITERATURE.read_text())["rows"]
+    assert _public(lit["lambda+F+lambda"], 16) == "19 × 39, 20 eigenvalues: 4 spurious (std 31 × 47)"
+    assert _public(lit["E+flambda"], 19) == "22 × 41 (std 37 × 56)"
+    assert _public(lit["f+E+flambda"], 37) == "none found"
+
+
 def test_a_redundant_template_is_solved_by_least_squares():
     s = load_solver("lambda+E+lambda", strategy="template")
     assert s.shape[0] > s.template.n_e + s.template.n_r          # kept redundant (Strategy None)
