@@ -100,11 +100,11 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
         ref = paper.get(problem, {})
         if key not in rows:
             if key in wanted:
-                lines.append(f"| {problem} | {strategy} | | | not computed | {_public(lit[problem], ref.get('deg_Xu'))} "
+                lines.append(f"| {problem} | {strategy} | | | not computed | {_public(lit[problem])} "
                              "| | | | | | | | |")
             elif strategy == "template" and f"{problem}/reduced" not in rows:
                 lines.append(f"| {problem} | — | {ref.get('dim_Xu', '')} | {ref.get('deg_Xu', '')} (paper) | "
-                             f"no template yet | {_public(lit[problem], ref.get('deg_Xu'))} | | | | | | | | |")
+                             f"no template yet | {_public(lit[problem])} | | | | | | | | |")
             continue
         r = rows[key]
         ok = lambda ours, theirs: f"{ours} ✓" if ours == theirs else f"{ours} ✗ (paper {theirs})"  # noqa: E731
