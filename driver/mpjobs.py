@@ -115,7 +115,8 @@ def run_mp_job(spec: dict[str, Any]) -> dict[str, Any]:
                     err[k][b] = e[k]
     worst = np.max(np.stack([err[k] for k in keys]), axis=0)
     real = np.array([len(x) for x in solutions])
-    return {"problem": s.descriptor, "strategy": s.strategy, "runtime": s.runtime, "seed": spec["seed"], "count": count,
+    return {"problem": s.descriptor, "strategy": s.strategy, "runtime": s.runtime, "basis_selection": s.basis,
+            "seed": spec["seed"], "count": count,
             "shape": list(shape), "basis": nb, "points": s.points, "degree": s.degree,
             "missed": int(np.sum(~(worst <= RELATIVE_TOL))), "failed": failed, "unstable": unstable,
             "real_roots": counts(real),

@@ -20,6 +20,7 @@ def aggregate(results: list[dict[str, Any]]) -> dict[str, Any]:
     first = results[0]
     out: dict[str, Any] = {k: first[k] for k in ("problem", "strategy", "shape", "basis", "points", "degree")}
     out["runtime"] = "/".join(sorted({r["runtime"] for r in results if "runtime" in r}))
+    out["basis_selection"] = "/".join(sorted({r.get("basis_selection", "standard") for r in results}))
     out.update(n=n, jobs=len(results), missed=sum(r["missed"] for r in results),
                failed=sum(r["failed"] for r in results), unstable=sum(r["unstable"] for r in results))
     real: dict[int, int] = {}
@@ -62,6 +63,7 @@ def _public(row: dict[str, Any], solutions: int | None = None) -> str:
 
 def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any]) -> Path:
     from .solvers import DESCRIPTORS
+    from .solvers.pivoted import PIVOTED_COLUMNS
     from .solvers.template import SUFFIX
     lit = json.loads(LITERATURE.read_text())["rows"]
     paper = {r["key"]: r["cells"] for t in ("dv-table1.json", "dv-table2.json")
@@ -82,7 +84,10 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
              "reduced = the reduced formulation (`Formulation => \"Reduced\"`), greedy = the same with the basis chosen "
              "by greedy row removal (`BasisSelection => \"Greedy\"`), paper = Section 5's solver; in brackets the "
              "runtime: c = compiled (`driver/solvers/kernel.c` for the reduced formulation, `driver/fel_kernel.c` "
-             "for the paper's), numpy = `driver.solvers.numeric` / `reduced`. Time: µs per "
+             "for the paper's), numpy = `driver.solvers.numeric` / `reduced`; pivoted basis: the action "
+             "matrix's basis chosen per instance by column-pivoted QR among the permissible monomials "
+             "(`driver.solvers.pivoted`, Byröd et al. 2009; the runtime's default for null-space templates of more "
+             f"than {PIVOTED_COLUMNS} columns), else the template's standard monomials. Time: µs per "
              "instance of the whole solver (retries in other charts, recovery), on one core, and its ratio "
              "to the numpy floor of the same template size measured in turns in the same job (a batched LU "
              "solve of the square block with |R| right-hand sides plus the |B| × |B| eig). Errors: median "
@@ -110,6 +115,8 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
         ok = lambda ours, theirs: f"{ours} ✓" if ours == theirs else f"{ours} ✗ (paper {theirs})"  # noqa: E731
         unknowns = ", ".join(f"{k} {v:g}" for k, v in r["median_log10_err"].items() if k != "F")
         runtime = f" ({r['runtime']})" if r.get("runtime") else ""
+        if r.get("basis_selection") == "pivoted":
+            runtime = runtime[:-1] + ", pivoted basis)" if runtime else " (pivoted basis)"
         lines.append(
             f"| {problem} | {strategy}{runtime} | {ok(r['points'], ref.get('dim_Xu'))} | {ok(r['degree'], ref.get('deg_Xu'))} "
             f"| {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {_public(lit[problem], r['degree'])} "

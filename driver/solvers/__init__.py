@@ -23,6 +23,12 @@ greedy row removal, ``BasisSelection => "Greedy"``: the smallest templates); f+E
 its compiled kernel, :func:`driver.minimal.solve_f_e_lambda`), its default until the general
 one measures better.
 
+The null-space formulation's templates take the basis of the action matrix either from the
+template (its standard monomials) or per instance by QR with column pivoting among the
+permissible monomials (:mod:`driver.solvers.pivoted`); ``basis_selection="auto"`` (the default)
+pivots for templates of more than ``pivoted.PIVOTED_COLUMNS`` columns, where the standard basis
+is ill-conditioned, and ``Solver.basis`` says which one runs.
+
 The reduced and greedy templates run in a compiled kernel (:mod:`driver.solvers.kernel`, built
 with the system's C compiler at first use) where one can be built, in numpy elsewhere;
 ``load_solver(..., backend="numpy")`` forces numpy, ``backend="c"`` the kernel, and
@@ -40,18 +46,22 @@ import numpy as np
 # one convergence policy for every solver: Section 5's thresholds and charts (chosen and
 # explained in driver.minimal)
 from ..minimal import BACKENDS, N_CHARTS, NEAR_REAL, RESIDUAL_TOL, UNREFINED_TOL
-from . import kernel, numeric, polish, reduced
+from . import kernel, numeric, pivoted, polish, reduced
 from .recover import focal_length, split, unknown_name
 from .template import TEMPLATES, ProblemTemplate, TemplateError, load_template, template_path
 
-__all__ = ["DEFAULT_STRATEGY", "DESCRIPTORS", "STRATEGIES", "Solver", "SolverInputError", "TemplateError",
-           "load_solver", "normalize"]
+__all__ = ["BASIS_SELECTIONS", "DEFAULT_STRATEGY", "DESCRIPTORS", "STRATEGIES", "Solver", "SolverInputError",
+           "TemplateError", "load_solver", "normalize"]
 
 #: the thirteen minimal problems of Tables 1 and 2, as DistortionVarieties spells them
 DESCRIPTORS = ("F+lambda", "lambda+F+lambda", "lambda1+F+lambda2", "E+lambda", "lambda+E+lambda", "E+flambda",
                "f+E+lambda", "lambdaf+E+flambda", "lambda1+E+lambda2", "f+E+flambda", "lambda+E+flambda",
                "lambda1f+E+flambda2", "lambda1+E+flambda2")
 STRATEGIES = ("template", "reduced", "greedy", "paper")
+#: how the runtime of the null-space formulation picks the basis of the action matrix: the template's
+#: standard monomials, per instance by column-pivoted QR (driver.solvers.pivoted), or "auto" (pivoted
+#: for templates of more than pivoted.PIVOTED_COLUMNS columns)
+BASIS_SELECTIONS = ("auto", "standard", "pivoted")
 #: the default strategy where it is not "template": the solver measured best on the problem
 #: (tables/reproduced/dv-minimal-solvers.md; f+E+λ keeps Section 5's until one measures better)
 DEFAULT_STRATEGY = {"f+E+lambda": "paper", "lambda+F+lambda": "reduced", "lambda+E+lambda": "reduced"}
@@ -82,12 +92,19 @@ class Solver:
     strategy: str
     template: ProblemTemplate
     backend: str = "auto"
+    basis_selection: str = "auto"
     unknowns: tuple[str, ...] = field(init=False)
     compiled: tuple[kernel.Kernel, kernel.Tables] | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.backend not in BACKENDS:
             raise SolverInputError(f"unknown backend {self.backend!r}; expected one of {', '.join(BACKENDS)}")
+        if self.basis_selection not in BASIS_SELECTIONS:
+            raise SolverInputError(f"unknown basis selection {self.basis_selection!r}; expected one of "
+                                   f"{', '.join(BASIS_SELECTIONS)}")
+        if self.basis_selection == "pivoted" and (self.strategy == "paper" or self.template.reduced is not None):
+            raise SolverInputError(f"{self.descriptor}: basis selection 'pivoted' is for the null-space formulation's "
+                                   f"template (strategy 'template'), not strategy {self.strategy!r}")
         focal = ("f",) if self.template.model in ("G", "G'", "G''") else ()
         self.unknowns = tuple(unknown_name(p) for p in self.template.parameters) + focal
         if self.strategy == "paper":
@@ -105,6 +122,16 @@ class Solver:
             from ..minimal import _kernel
             return "numpy" if _kernel(self.backend) is None else "c"
         return "numpy" if self.compiled is None else "c"
+
+    @property
+    def basis(self) -> str:
+        """The basis of the action matrix: "pivoted" (chosen per instance by column-pivoted QR) or
+        "standard" (the template's)."""
+        if self.strategy == "paper" or self.template.reduced is not None or self.basis_selection == "standard":
+            return "standard"
+        if self.basis_selection == "pivoted" or self.template.shape[1] > pivoted.PIVOTED_COLUMNS:
+            return "pivoted"
+        return "standard"
 
     @property
     def points(self) -> int:
@@ -130,7 +157,8 @@ class Solver:
 
     def __repr__(self) -> str:
         return (f"Solver({self.descriptor!r}: {self.points} points, {self.degree} solutions, "
-                f"template {self.shape[0]} x {self.shape[1]}, strategy {self.strategy!r}, runtime {self.runtime!r})")
+                f"template {self.shape[0]} x {self.shape[1]}, strategy {self.strategy!r}, basis {self.basis!r}, "
+                f"runtime {self.runtime!r})")
 
     def _check(self, x1: Any, x2: Any) -> tuple[np.ndarray, np.ndarray, bool]:
         x1, x2 = np.asarray(x1, dtype=float), np.asarray(x2, dtype=float)
@@ -193,7 +221,9 @@ class Solver:
         tpl = self.template
         if tpl.reduced is None:
             chart = _charts(tpl.s + 1)[c]
-            return numeric.solve_chart(tpl, N0 if chart is None else N0 @ chart, NEAR_REAL, refine_all=return_complex)
+            eigen = pivoted.eigen_stage if self.basis == "pivoted" else None
+            return numeric.solve_chart(tpl, N0 if chart is None else N0 @ chart, NEAR_REAL, refine_all=return_complex,
+                                       eigen=eigen)
         M1, M2 = reduced.chart_maps(N_CHARTS)[c]
         Cr = C if c == 0 else numeric.data_matrix(tpl, x1 @ M1.T, x2 @ M2.T)
         m, res, near = reduced.solve_chart(tpl, Cr, NEAR_REAL, refine_all=return_complex, compiled=self.compiled)
@@ -247,7 +277,7 @@ class Solver:
 
 
 def load_solver(descriptor: str, strategy: str | None = None, template: str | None = None,
-                backend: str = "auto") -> Solver:
+                backend: str = "auto", basis_selection: str = "auto") -> Solver:
     """The solver of one of :data:`DESCRIPTORS` (λ may be written λ).  ``strategy``: "template"
     (the null-space formulation's template), "reduced" (the reduced formulation's, where one is
     exported), "greedy" (the reduced formulation's with a greedy basis, where one is exported) or
@@ -255,7 +285,8 @@ def load_solver(descriptor: str, strategy: str | None = None, template: str | No
     ``template``: another template file of the same problem (its formulation is the file's).
     ``backend``: "auto" (the compiled kernel where it runs: the reduced formulation's square
     templates and the paper's, built with the system's C compiler at first use; numpy
-    elsewhere), "c" (the kernel, an error where it cannot run) or "numpy"."""
+    elsewhere), "c" (the kernel, an error where it cannot run) or "numpy".  ``basis_selection``
+    (strategy "template"): one of :data:`BASIS_SELECTIONS`."""
     d = normalize(descriptor)
     if d not in DESCRIPTORS:
         raise SolverInputError(f"unknown minimal problem {descriptor!r}; expected one of {', '.join(DESCRIPTORS)}")
@@ -276,4 +307,4 @@ def load_solver(descriptor: str, strategy: str | None = None, template: str | No
         raise SolverInputError(f"{d}: {exc}") from exc
     if tpl.descriptor != d:
         raise SolverInputError(f"{path}: a template of {tpl.descriptor}, not of {d}")
-    return Solver(d, strategy, tpl, backend)
+    return Solver(d, strategy, tpl, backend, basis_selection)

@@ -123,7 +123,7 @@ def lu_blocks(pattern: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     halves the LU's flops (sum of n_i^3 <= n^3 / 2), else one block in the template's order.  The
     block form forces the pivots of its small blocks; where it saves little, partial pivoting over
     the whole block is the stabler choice (lambda+E+lambda reduced: 87 + six 1 x 1 blocks, 21 of
-    400 scenes with an unstable solution against 1 with one LU)."""
+    400 scenes with an unstable solution against 3 with one LU)."""
     row_pos, col_pos, blk_off = felkernel.block_triangular(pattern)
     n = pattern.shape[0]
     if 2 * int(np.sum(np.diff(blk_off) ** 3)) <= n ** 3:
@@ -231,7 +231,7 @@ class KernelUnavailable(RuntimeError):
 
 def runtime(tpl: ProblemTemplate, backend: str) -> tuple[Kernel, Tables] | None:
     """The kernel and the template's tables for ``backend`` (one of driver.minimal.BACKENDS, checked
-    by load_solver), or None for the numpy runtime ("numpy"; "auto" where the kernel cannot be built
+    by Solver), or None for the numpy runtime ("numpy"; "auto" where the kernel cannot be built
     or the template is not a square one of the reduced formulation).  Raises KernelUnavailable for
     "c" in those cases."""
     if backend == "numpy":

@@ -25,6 +25,9 @@ CHUNK_ELEMENTS = 4_000_000
 #: at most this many instances per chunk
 CHUNK = 32
 
+#: an eigenvalue stage: (template, null-space bases, generators' polynomials) -> roots (B, |B|, s)
+EigenStage = Callable[[ProblemTemplate, np.ndarray, list[np.ndarray]], np.ndarray]
+
 
 def data_matrix(tpl: ProblemTemplate, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
     """(B, k, n): one row c per correspondence, c·m = 0; x1 the left image points (u2, v2), x2 the
@@ -152,17 +155,22 @@ def normal_forms(tpl: ProblemTemplate, A: np.ndarray) -> np.ndarray:
     return -np.linalg.solve(Rf[:, ne:ne + nr, ne:ne + nr], Rf[:, ne:ne + nr, ne + nr:])
 
 
+def filled(tpl: ProblemTemplate, polys: list[np.ndarray]) -> np.ndarray:
+    """The templates (B, rows, E | R | B) filled from the generators' polynomials in g~."""
+    nb = polys[0].shape[0]
+    coef = np.concatenate([p.reshape(nb, -1) for p in polys], axis=-1)
+    nrow, ncol = tpl.shape
+    A = np.zeros((nb, nrow * ncol))
+    A[:, tpl.fill_index[:, 0] * ncol + tpl.fill_index[:, 1]] = coef[:, tpl.fill_index[:, 2]]
+    return A.reshape(nb, nrow, ncol)
+
+
 def eigen_stage(tpl: ProblemTemplate, N: np.ndarray, polys: list[np.ndarray]) -> np.ndarray:
     """The roots gamma (B, |B|, s) of the instances with null-space bases N (B, n, s+1) and
     generators ``polys`` (:func:`generator_polynomials`).  Raises LinAlgError when the block E | R
     of some instance's template is singular."""
     nb = N.shape[0]
-    coef = np.concatenate([p.reshape(nb, -1) for p in polys], axis=-1)
-    nrow, ncol = tpl.shape
-    A = np.zeros((nb, nrow * ncol))
-    A[:, tpl.fill_index[:, 0] * ncol + tpl.fill_index[:, 1]] = coef[:, tpl.fill_index[:, 2]]
-    A = A.reshape(nb, nrow, ncol)
-    NF = normal_forms(tpl, A)
+    NF = normal_forms(tpl, filled(tpl, polys))
     size = len(tpl.basis)
     M = np.zeros((nb, size, size))
     for j, t in enumerate(tpl.action_rows):
@@ -203,12 +211,12 @@ def chunk_size(tpl: ProblemTemplate) -> int:
     return max(1, min(CHUNK, CHUNK_ELEMENTS // biggest))
 
 
-def _solve_chunk(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_all: bool
+def _solve_chunk(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_all: bool, eigen: EigenStage
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The roots gamma (B, |B|, s) of one chunk, the mask of those refined (near-real, or all
     with ``refine_all``) and their residuals; raises LinAlgError on a singular template."""
     polys = generator_polynomials(tpl, N)
-    gamma = eigen_stage(tpl, N, polys)
+    gamma = eigen(tpl, N, polys)
     with np.errstate(invalid="ignore"):
         near = np.all(np.abs(gamma.imag) <= near_real * (1 + np.abs(gamma)), axis=-1)
     near = (near | refine_all) & np.all(np.isfinite(gamma), axis=-1)
@@ -246,14 +254,16 @@ def chunked(solve: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarr
     return roots, refined, res, ok
 
 
-def solve_chart(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_all: bool = False
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def solve_chart(tpl: ProblemTemplate, N: np.ndarray, near_real: float, refine_all: bool = False,
+                eigen: EigenStage | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """m (B, |B|, n), residuals (B, |B|) and the mask of refined roots for instances with null-space
     bases N (B, n, s+1) (already in the chart wanted).  An instance whose template is singular
     gets NaN and infinite residuals.  Roots with |Im g| <= near_real (1 + |g|) (all with
-    ``refine_all``) are refined."""
+    ``refine_all``) are refined.  ``eigen``: the eigenvalue stage, :func:`eigen_stage` (the
+    template's standard basis) unless another is given (driver.solvers.pivoted's)."""
     nb = N.shape[0]
-    gamma, refined, res, ok = chunked(lambda X: _solve_chunk(tpl, X, near_real, refine_all), N,
+    stage = eigen or eigen_stage
+    gamma, refined, res, ok = chunked(lambda X: _solve_chunk(tpl, X, near_real, refine_all, stage), N,
                                       np.ones(nb, dtype=bool), chunk_size(tpl), len(tpl.basis), tpl.s)
     gt = np.concatenate([gamma, np.ones(gamma.shape[:-1] + (1,))], axis=-1)
     m = np.swapaxes(N.astype(complex) @ np.swapaxes(gt, 1, 2), 1, 2)

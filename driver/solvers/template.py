@@ -65,6 +65,7 @@ class ProblemTemplate:
     gamma_index: list[int]                       # positions of 1, g_1, ..., g_s in B
     # the reduced formulation (driver.solvers.reduced), None for the null-space one
     reduced: "ReducedTables | None" = None
+    columns: tuple[tuple[int, ...], ...] = ()    # the monomials of the columns E | R | B
 
     @property
     def n(self) -> int:
@@ -195,7 +196,8 @@ def _build(d: dict) -> ProblemTemplate:
         parameters=tuple(d["parameters"]), points=k, degree=int(d["degree"]), coordinates=coords,
         shape=shape, n_e=len(E), n_r=len(R), basis=basis, action=a + 1, degrees=degrees,
         provenance=d.get("provenance", {}), data_monomials=np.array(dmons, dtype=np.int64), data_coef=dcoef,
-        terms=terms, fill_index=fill, action_rows=np.array(action_rows), gamma_index=gamma_index, reduced=red)
+        terms=terms, fill_index=fill, action_rows=np.array(action_rows), gamma_index=gamma_index, reduced=red,
+        columns=tuple(tuple(int(x) for x in c) for c in columns))
 
 
 def _terms(descriptor: str, gens: list, degrees: list[int]) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]]:
