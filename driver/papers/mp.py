@@ -14,10 +14,11 @@ from . import ResultOf, Spec, Sweep
 
 #: per profile: jobs of ``count`` scenes per problem (the issue's 10 000 scenes in the full
 #: profile); a template with more than LARGE_COLUMNS columns (lambdaf+E+flambda, 8646 x 2850:
-#: 15 s per instance) gets ``large_count`` scenes per job instead
+#: about 10 s per instance) gets ``large_count`` scenes per job instead (100 in the full profile:
+#: enough to tell a 1 % miss rate from 5 %)
 MP_SPECS: dict[str, dict[str, int]] = {
     "quick": {"jobs": 1, "count": 1000, "large_count": 4},
-    "full": {"jobs": 10, "count": 1000, "large_count": 4},
+    "full": {"jobs": 10, "count": 1000, "large_count": 10},
 }
 LARGE_COLUMNS = 2000
 

@@ -242,19 +242,20 @@ class Solver:
     def _solutions(self, m: np.ndarray, res: np.ndarray, refined: np.ndarray, return_complex: bool,
                    imag_tol: float) -> list[list[dict[str, Any]]]:
         tpl = self.template
-        finite = np.all(np.isfinite(m), axis=-1) & refined
-        m = np.where(finite[..., None], m, 1.0)
-        m = m / np.linalg.norm(m, axis=-1, keepdims=True)
-        phase = np.take_along_axis(m, np.argmax(np.abs(m), axis=-1)[..., None], axis=-1)
-        m = m * (np.abs(phase) / phase)                    # a real solution becomes real
-        real = finite & (np.max(np.abs(m.imag), axis=-1) < imag_tol)
-        X, lam = split(tpl, m)
-        X = X / np.linalg.norm(X, axis=(-2, -1), keepdims=True)
-        names = [unknown_name(p) for p in tpl.parameters]
         out: list[list[dict[str, Any]]] = [[] for _ in range(m.shape[0])]
-        bs, ks = np.nonzero(finite & (real | return_complex))
-        # gathered once and converted to Python numbers in bulk (a dict per solution is the cost)
-        rs, Fs, lams = real[bs, ks], X[bs, ks], lam[bs, ks]
+        # only the finite refined roots, gathered first: the clearly complex ones are most of them
+        bs, ks = np.nonzero(np.all(np.isfinite(m), axis=-1) & refined)
+        mm = m[bs, ks]
+        mm = mm / np.linalg.norm(mm, axis=-1, keepdims=True)
+        phase = np.take_along_axis(mm, np.argmax(np.abs(mm), axis=-1)[:, None], axis=-1)
+        mm = mm * (np.abs(phase) / phase)                  # a real solution becomes real
+        real = np.max(np.abs(mm.imag), axis=-1, initial=0.0) < imag_tol
+        keep = real | return_complex
+        bs, ks, mm, rs = bs[keep], ks[keep], mm[keep], real[keep]
+        Fs, lams = split(tpl, mm)
+        Fs = Fs / np.linalg.norm(Fs, axis=(-2, -1), keepdims=True)
+        names = [unknown_name(p) for p in tpl.parameters]
+        # converted to Python numbers in bulk (a dict per solution is the cost)
         cols = [np.where(rs, lams[:, q].real, np.nan).tolist() if not return_complex else
                 [float(v.real) if r else complex(v) for v, r in zip(lams[:, q].tolist(), rs.tolist())]
                 for q in range(len(names))]
