@@ -70,6 +70,45 @@ def _root_error(m, truth):
     return np.arccos(np.minimum(cos, 1.0))
 
 
+FORMS = SOLVERS + [(d, "pencil") for d in DESCRIPTORS if template_path(d, "pencil").exists()]
+
+
+@pytest.mark.parametrize("desc, strategy", FORMS)
+def test_the_kernels_forms_are_the_numpy_runtimes(K, desc, strategy):
+    s = load_solver(desc, strategy, backend="numpy")
+    tpl, n = s.template, 30
+    x1, x2, _ = problem_scenes(tpl, n, seed=6)
+    C = numeric.data_matrix(tpl, x1, x2)
+    L, bad = reduced.linear_forms(tpl, C)
+    if tpl.pencil is not None:
+        L, bad = reduced.pencil_forms(tpl, L, bad)
+        rows = L[:, :tpl.n, :]
+    else:
+        rows = L[:, tpl.reduced.pivots, :len(tpl.reduced.free)]
+    X, ok = K.forms(kernel.form_tables(tpl), C)
+    assert ok.tolist() == (~bad).tolist() == [True] * n
+    X0 = np.concatenate([rows.reshape(n, -1), np.ones((n, 1))], axis=1)
+    assert np.allclose(X, X0, rtol=1e-9, atol=1e-11 * np.abs(X0).max())
+
+
+def test_the_kernels_forms_flag_singular_instances_only(K, monkeypatch):
+    s = load_solver("f+E+lambda", "pencil")
+    tpl = s.template
+    x1, x2, _ = problem_scenes(tpl, 4, seed=1)
+    C = numeric.data_matrix(tpl, x1, x2)
+    C[1][:, tpl.reduced.pivots] = 0.0                 # a singular pivot block
+    C[2, 0, 0] = np.nan                               # data that are not finite
+    ft = kernel.form_tables(tpl)
+    X, ok = K.forms(ft, C)
+    assert ok.tolist() == [True, False, False, True] and np.isfinite(X[[0, 3]]).all()
+    assert np.allclose(X[[0, 3]], K.forms(ft, C[[0, 3]])[0], rtol=0, atol=0)
+    monkeypatch.setattr(reduced, "PENCIL_COND", 1.0)  # every pencil's lines "parallel"
+    assert not K.forms(ft, C)[1].any()
+    monkeypatch.setattr(reduced, "PIVOT_COND", 1.0)   # every pivot block "singular"
+    g = load_solver("F+lambda", "greedy").template
+    assert not K.forms(kernel.form_tables(g), numeric.data_matrix(g, *problem_scenes(g, 2, 1)[:2]))[1].any()
+
+
 def test_only_the_near_real_eigenvectors_are_computed_and_they_are_dgeevs(K):
     s = load_solver("f+E+lambda", "greedy")
     tb = kernel.tables(s.template)

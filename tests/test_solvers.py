@@ -328,6 +328,11 @@ def test_what_a_reduced_solver_leaves_unstable_its_fallback_solves(monkeypatch):
     assert s.fallback_strategy == "paper" and load_solver("E+lambda", "greedy").fallback_strategy == "template"
     assert load_solver("E+lambda").fallback_strategy is None and load_solver("f+E+lambda").fallback_strategy is None
     assert load_solver("E+lambda", "greedy", fallback="none").fallback_strategy is None
+    # a problem whose null-space template is missing (as lambda1f+E+flambda2's) has no fallback
+    greedy = load_solver("E+lambda", "greedy")
+    monkeypatch.setattr(S, "template_path", lambda d, st="template": Path("/nonexistent") / d)
+    assert greedy.fallback_strategy is None and greedy.fallback_solver() is None
+    monkeypatch.undo()
     x1, x2, truth = problem_scenes(s.template, 6, seed=2)
     own = s.solve_batch(x1, x2)
     assert not own["fallback"].any() and not own["unstable"].any()

@@ -150,7 +150,9 @@ class Solver:
         """The strategy that solves again what this solver leaves unstable or singular (FALLBACKS), or None."""
         if self.fallback == "none" or self.strategy == "paper" or self.template.reduced is None:
             return None
-        return "paper" if self.descriptor == "f+E+lambda" else "template"
+        if self.descriptor == "f+E+lambda":
+            return "paper"
+        return "template" if template_path(self.descriptor).exists() else None
 
     def fallback_solver(self) -> "Solver | None":
         """The solver of :attr:`fallback_strategy`, loaded at its first use."""
@@ -314,8 +316,8 @@ class Solver:
         keys = ("F", *names, "real", "residual")
         Fl = list(np.ascontiguousarray(Fs.real)) if not return_complex else \
             [F.real if r else F for F, r in zip(Fs, rs.tolist())]
-        for b, row in zip(bs.tolist(), zip(Fl, *cols, rs.tolist(), res[bs, ks].tolist())):
-            out[b].append(dict(zip(keys, row)))
+        for b, sol in zip(bs.tolist(), _records(keys, [Fl, *cols, rs.tolist(), res[bs, ks].tolist()])):
+            out[b].append(sol)
         return out
 
     def _paper(self, x1: np.ndarray, x2: np.ndarray, return_complex: bool, imag_tol: float,
@@ -323,6 +325,22 @@ class Solver:
         from ..minimal import solve_batch
         r = solve_batch(x1, x2, return_complex=return_complex, imag_tol=imag_tol, charts=charts, backend=self.backend)
         return {k: r[k] for k in ("solutions", "failed", "reason", "unstable")}
+
+
+def _records(keys: tuple[str, ...], columns: list[list]) -> list[dict[str, Any]]:
+    """One dict per row of ``columns`` (one list per key): a dict display with the keys bound to
+    names is ~2x faster than dict(zip(keys, row)), and there is one dict per solution."""
+    rows = zip(*columns)
+    if len(keys) == 4:
+        k0, k1, k2, k3 = keys
+        return [{k0: a, k1: b, k2: c, k3: d} for a, b, c, d in rows]
+    if len(keys) == 5:
+        k0, k1, k2, k3, k4 = keys
+        return [{k0: a, k1: b, k2: c, k3: d, k4: e} for a, b, c, d, e in rows]
+    if len(keys) == 6:
+        k0, k1, k2, k3, k4, k5 = keys
+        return [{k0: a, k1: b, k2: c, k3: d, k4: e, k5: f} for a, b, c, d, e, f in rows]
+    return [dict(zip(keys, row)) for row in rows]
 
 
 def load_solver(descriptor: str, strategy: str | None = None, template: str | None = None,

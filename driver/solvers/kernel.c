@@ -83,9 +83,9 @@ static void eigenvalues2(double a, double b, double c, double d, double *wr, dou
     }
     double p = 0.5 * (a - d), bcmax = fmax(fabs(b), fabs(c));
     double bcmis = fmin(fabs(b), fabs(c)) * copysign(1.0, b) * copysign(1.0, c);
-    double scale = fmax(fabs(p), bcmax), z = p / scale * p + bcmax / scale * bcmis;
+    double sc = fmax(fabs(p), bcmax), z = p / sc * p + bcmax / sc * bcmis;
     if (z >= 4.0 * eps) {                                  /* real, distinct */
-        z = p + copysign(sqrt(scale) * sqrt(z), p);
+        z = p + copysign(sqrt(sc) * sqrt(z), p);
         wr[0] = d + z;
         wr[1] = d - bcmax / z * bcmis;
         return;
@@ -503,6 +503,117 @@ static void root_out(const struct rtables *T, const double *xb, const double *cf
         if (!(r <= worst)) worst = r;     /* NaN propagates */
     }
     *res = isfinite(worst) ? worst : INFINITY;
+}
+
+/* The data of tpl_solve from the data matrices C (k x n per instance, row-major), as
+ * driver/solvers/reduced.py's linear_forms and pencil_forms: the pivot block C_S inverted (LU with
+ * partial pivoting), its condition number in the 1-norm checked, R = -C_S^-1 C_W; for the pencil
+ * formulation also the relation's c, d (its products of two or more linear-form entries, rtab),
+ * the centre z* and direction of its lines, and every coordinate's form in the monomials W.
+ * ok[b] = 0 where C is not finite, C_S or the pencil's 2 x 2 system is singular for the solver. */
+struct ftables {
+    i64 n, k, nw, np, nv;            /* coordinates, conditions (pivots), free, parameters, |v| = nw + np + 1 */
+    const i64 *pivots, *free;
+    i64 pencil, nW;                  /* the pencil formulation, |W| */
+    i64 nrel, drel; const i64 *rel_idx; const double *rel_coef; const i64 *rel_tgt;  /* into L (n + np + 1) x nv; c0..c2, d0..d2 */
+    i64 nvmap; const i64 *vmap;      /* (v-variable, W-variable, kind of (1, z*_1, z*_2, beta_1, beta_2, alpha_1, alpha_2)) */
+    double pivot_cond, pencil_cond;
+};
+
+void tpl_forms(i64 nbatch, const double *Cm, const struct ftables *T, double *x_out, unsigned char *ok)
+{
+    i64 n = T->n, k = T->k, nw = T->nw, nv = T->nv, ne = n + T->np + 1;
+    i64 nx = T->pencil ? n * T->nW + 1 : k * nw + 1;
+    for (i64 b = 0; b < nbatch; b++) {
+        const double *C = Cm + k * n * b;
+        double *x = x_out + nx * b;
+        double A[k * k], inv[k * k], L[ne * nv];
+        int good = 1;
+        for (i64 i = 0; i < k * n; i++) good &= isfinite(C[i]);
+        ok[b] = 0;
+        if (!good) continue;
+        for (i64 i = 0; i < k; i++)
+            for (i64 j = 0; j < k; j++) { A[i + k * j] = C[n * i + T->pivots[j]]; inv[i + k * j] = i == j; }
+        double anorm = 0.0, inorm = 0.0;
+        for (i64 j = 0; j < k; j++) {
+            double c = 0.0;
+            for (i64 i = 0; i < k; i++) c += fabs(A[i + k * j]);
+            anorm = fmax(anorm, c);
+        }
+        /* Gauss-Jordan with partial pivoting on [A | I] (column-major): inv = A^-1 */
+        for (i64 c = 0; c < k && good; c++) {
+            i64 piv = c;
+            for (i64 r = c + 1; r < k; r++) if (fabs(A[r + k * c]) > fabs(A[piv + k * c])) piv = r;
+            if (A[piv + k * c] == 0.0) { good = 0; break; }
+            if (piv != c)
+                for (i64 j = 0; j < k; j++) {
+                    double t = A[c + k * j]; A[c + k * j] = A[piv + k * j]; A[piv + k * j] = t;
+                    t = inv[c + k * j]; inv[c + k * j] = inv[piv + k * j]; inv[piv + k * j] = t;
+                }
+            double d = 1.0 / A[c + k * c];
+            for (i64 j = 0; j < k; j++) { A[c + k * j] *= d; inv[c + k * j] *= d; }
+            for (i64 r = 0; r < k; r++) {
+                double f = A[r + k * c];
+                if (r == c || f == 0.0) continue;
+                for (i64 j = 0; j < k; j++) { A[r + k * j] -= f * A[c + k * j]; inv[r + k * j] -= f * inv[c + k * j]; }
+            }
+        }
+        if (!good) continue;
+        for (i64 j = 0; j < k; j++) {
+            double c = 0.0;
+            for (i64 i = 0; i < k; i++) c += fabs(inv[i + k * j]);
+            inorm = fmax(inorm, c);
+        }
+        if (!(anorm * inorm < T->pivot_cond)) continue;
+        /* L: the extended coordinates (m, lambda, 1) as forms in v = (m_W, lambda, 1) */
+        memset(L, 0, sizeof(double) * ne * nv);
+        for (i64 t = 0; t < nw; t++) L[nv * T->free[t] + t] = 1.0;
+        for (i64 q = 0; q < T->np + 1; q++) L[nv * (n + q) + nw + q] = 1.0;
+        for (i64 q = 0; q < k; q++)
+            for (i64 t = 0; t < nw; t++) {
+                double a = 0.0;
+                for (i64 i = 0; i < k; i++) a += inv[q + k * i] * C[n * i + T->free[t]];
+                L[nv * T->pivots[q] + t] = -a;
+            }
+        if (!T->pencil) {
+            for (i64 q = 0; q < k; q++)
+                for (i64 t = 0; t < nw; t++) x[nw * q + t] = L[nv * T->pivots[q] + t];
+            x[nx - 1] = 1.0;
+            ok[b] = 1;
+            continue;
+        }
+        double cd[6] = {0, 0, 0, 0, 0, 0};
+        for (i64 r = 0; r < T->nrel; r++) {
+            double v = T->rel_coef[r];
+            for (i64 f = 0; f < T->drel; f++) v *= L[T->rel_idx[T->drel * r + f]];
+            cd[T->rel_tgt[r]] += v;
+        }
+        double M00 = cd[1], M01 = cd[2], M10 = cd[4], M11 = cd[5];
+        double sc = fmax(fmax(fabs(M00), fabs(M01)), fmax(fabs(M10), fabs(M11)));
+        if (!(sc > 0.0)) sc = 1.0;
+        for (int i = 0; i < 6; i++) cd[i] /= sc;
+        M00 /= sc; M01 /= sc; M10 /= sc; M11 /= sc;
+        double det = M00 * M11 - M01 * M10;
+        double cond = fmax(fabs(M00) + fabs(M10), fabs(M01) + fabs(M11))
+                      * fmax(fabs(M11) + fabs(M10), fabs(M01) + fabs(M00)) / fabs(det);
+        if (!(cond < T->pencil_cond)) continue;
+        double z1 = -(M11 * cd[0] - M01 * cd[3]) / det, z2 = -(-M10 * cd[0] + M00 * cd[3]) / det;
+        double vals[7] = {1.0, z1, z2, -cd[5], cd[4], -cd[2], cd[1]};
+        i64 nW = T->nW;
+        double V[nv * nW];
+        memset(V, 0, sizeof(V));
+        for (i64 e = 0; e < T->nvmap; e++) V[nW * T->vmap[3 * e] + T->vmap[3 * e + 1]] = vals[T->vmap[3 * e + 2]];
+        for (i64 f = 0; f < n; f++)
+            for (i64 w = 0; w < nW; w++) {
+                double a = 0.0;
+                for (i64 t = 0; t < nv; t++) a += L[nv * f + t] * V[nW * t + w];
+                x[nW * f + w] = a;
+            }
+        x[nx - 1] = 1.0;
+        int fin = 1;
+        for (i64 i = 0; i < nx; i++) fin &= isfinite(x[i]);
+        ok[b] = (unsigned char)fin;
+    }
 }
 
 /* status: 0 ok, 1 singular template, 2 eig did not converge, 3 out of memory (y NaN then) */

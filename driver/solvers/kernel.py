@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from .. import felkernel
+from . import reduced
 from .polish import PolishTables
-from .template import ProblemTemplate
+from .template import ProblemTemplate, monomials
 
 SOURCE = Path(__file__).resolve().parent / "kernel.c"
 
@@ -40,6 +41,13 @@ class _RTables(ctypes.Structure):
                 ("ne", _i64), ("s", _i64), ("action_rows", _ptr), ("gamma_index", _ptr), ("row_pos", _ptr),
                 ("col_pos", _ptr), ("nblk", _i64), ("blk_off", _ptr), ("ngen", _i64), ("nymon", _i64), ("ymon", _ptr),
                 ("n", _i64), ("npiv", _i64), ("nw", _i64), ("pivots", _ptr), ("free", _ptr), ("vexp", _ptr)]
+
+
+class _FTables(ctypes.Structure):
+    _fields_ = [("n", _i64), ("k", _i64), ("nw", _i64), ("np", _i64), ("nv", _i64), ("pivots", _ptr), ("free", _ptr),
+                ("pencil", _i64), ("nW", _i64), ("nrel", _i64), ("drel", _i64), ("rel_idx", _ptr), ("rel_coef", _ptr),
+                ("rel_tgt", _ptr), ("nvmap", _i64), ("vmap", _ptr), ("pivot_cond", ctypes.c_double),
+                ("pencil_cond", ctypes.c_double)]
 
 
 class _PTables(ctypes.Structure):
@@ -59,7 +67,6 @@ def _i(a) -> np.ndarray:
 class Tables:
     """A template in kernel.c's layout (struct rtables); the arrays must outlive the struct."""
     nx: int
-    pidx: np.ndarray        # (P, dmax) indices into x
     pre: np.ndarray         # (Q, dmax - 1) the distinct first dmax - 1 factors of the products
     ppre: np.ndarray        # (P,) each product's prefix in pre
     plast: np.ndarray       # (P,) and its last factor
@@ -84,7 +91,7 @@ class Tables:
     vexp: np.ndarray        # (|m_W|, s) the y-exponents of the free coordinates
 
     def struct(self) -> _RTables:
-        return _RTables(self.nx, self.pidx.shape[0], self.pre.shape[0], self.pre.shape[1], _p(self.pre), _p(self.ppre),
+        return _RTables(self.nx, self.plast.shape[0], self.pre.shape[0], self.pre.shape[1], _p(self.pre), _p(self.ppre),
                         _p(self.plast), _p(self.pcoef), _p(self.ptgt),
                         self.ncoef, self.fill.shape[0], _p(self.fill), self.nsq, self.nsq, self.nb, self.ne, self.s,
                         _p(self.action_rows), _p(self.gamma_index), _p(self.row_pos), _p(self.col_pos),
@@ -186,12 +193,69 @@ def tables(tpl: ProblemTemplate) -> Tables | None:
     ppre = ppre.reshape(-1)
     order = np.lexsort((idx[:, -1], ppre))
     idx, coef, tgt, ppre = idx[order], coef[order], tgt[order], ppre[order]
-    return Tables(nx=nx, pidx=_i(idx), pre=_i(pre), ppre=_i(ppre), plast=_i(idx[:, -1]), pcoef=np.ascontiguousarray(coef),
+    return Tables(nx=nx, pre=_i(pre), ppre=_i(ppre), plast=_i(idx[:, -1]), pcoef=np.ascontiguousarray(coef),
                   ptgt=_i(tgt), ncoef=len(tpl.degrees) * len(tpl.reduced.ymonomials), fill=_i(tpl.fill_index),
                   nsq=nsq, nb=len(tpl.basis), ne=tpl.n_e, s=tpl.s, action_rows=_i(tpl.action_rows),
                   gamma_index=_i(tpl.gamma_index), row_pos=_i(row_pos), col_pos=_i(col_pos), blk_off=_i(blk_off),
                   ngen=len(tpl.degrees), ymon=_i(red.ymonomials), n=tpl.n, pivots=_i(pivots), free=_i(free),
                   vexp=_i(vexp))
+
+
+@dataclass(frozen=True, eq=False)
+class FTables:
+    """reduced.py's linear_forms and pencil_forms in kernel.c's layout (struct ftables): what
+    tpl_solve's x is made of, from the data matrices."""
+    n: int
+    k: int
+    nw: int
+    npar: int
+    pivots: np.ndarray
+    free: np.ndarray
+    nW: int                 # |W| for the pencil formulation, else 0
+    rel_idx: np.ndarray     # (T, d) the relation's products: flat indices into L ((n + p + 1) x |v|)
+    rel_coef: np.ndarray
+    rel_tgt: np.ndarray     # 0..2: c's coefficient of λ, λ z_1, λ z_2; 3..5: d's of 1, z_1, z_2
+    vmap: np.ndarray        # PencilTables.vmap
+
+    def struct(self) -> _FTables:
+        nv = self.nw + self.npar + 1
+        d = self.rel_idx.shape[1] if self.rel_idx.ndim == 2 else 0
+        return _FTables(self.n, self.k, self.nw, self.npar, nv, _p(self.pivots), _p(self.free), int(self.nW > 0),
+                        self.nW, self.rel_idx.shape[0], d, _p(self.rel_idx), _p(self.rel_coef), _p(self.rel_tgt),
+                        self.vmap.shape[0], _p(self.vmap), reduced.PIVOT_COND, reduced.PENCIL_COND)
+
+
+@lru_cache(maxsize=32)
+def form_tables(tpl: ProblemTemplate) -> FTables:
+    """The forms' tables of a template of the reduced or pencil formulation.  A linear form's entry
+    L[f, j] can be nonzero only at j < |m_W| for a pivot f, at f's own variable for a free
+    coordinate and at λ's or the 1's for the extended ones: the relation's products run over those."""
+    red, pen = tpl.reduced, tpl.pencil
+    n, nw, npar = tpl.n, len(red.free), len(tpl.parameters)
+    nv = nw + npar + 1
+    pos = {int(c): t for t, c in enumerate(red.free)}
+    piv = {int(c) for c in red.pivots}
+
+    def support(f: int) -> list[int]:
+        return list(range(nw)) if f in piv else [pos[f]] if f < n else [nw + f - n]
+    idx, coef, tgt = [], [], []
+    if pen is not None:
+        (deg, (factors, cf, _)), = pen.relation.items()
+        where = {m: i for i, m in enumerate(monomials(nv, deg))}
+        target = {int(u): t for t, u in enumerate(list(pen.c_index) + list(pen.d_index))}
+        for fs, c in zip(factors.tolist(), cf.tolist()):
+            for js in itertools.product(*[support(f) for f in fs]):
+                e = tuple(sum(j == v for j in js) for v in range(nv))
+                us = np.flatnonzero(pen.relation_collapse[where[e]])
+                for u in us.tolist():
+                    if u in target:
+                        idx.append([f * nv + j for f, j in zip(fs, js)])
+                        coef.append(c * float(pen.relation_collapse[where[e], u]))
+                        tgt.append(target[u])
+    return FTables(n=n, k=len(red.pivots), nw=nw, npar=npar, pivots=_i(red.pivots), free=_i(red.free),
+                   nW=0 if pen is None else pen.n_w, rel_idx=_i(np.array(idx, dtype=np.int64).reshape(len(idx), -1) if idx else np.zeros((0, 1))),
+                   rel_coef=np.ascontiguousarray(coef, dtype=float), rel_tgt=_i(tgt),
+                   vmap=_i(np.zeros((0, 3)) if pen is None else pen.vmap))
 
 
 @dataclass(frozen=True, eq=False)
@@ -239,6 +303,9 @@ class Kernel:
         self._eigenvalues = lib.tpl_hessenberg_eigenvalues
         self._eigenvalues.restype = _i64
         self._eigenvalues.argtypes = [_i64, _ptr, _ptr, _ptr]
+        self._forms = lib.tpl_forms
+        self._forms.restype = None
+        self._forms.argtypes = [_i64, _ptr, ctypes.POINTER(_FTables), _ptr, _ptr]
         self._polish = lib.polish_points
         self._polish.restype = None
         self._polish.argtypes = [_i64, _i64, ctypes.POINTER(_PTables), _ptr, _ptr, _i64, _ptr]
@@ -260,6 +327,15 @@ class Kernel:
         if np.any(status == 3):
             raise MemoryError(f"tpl_solve: out of memory for a template of {t.nsq} rows")
         return {"y": y, "m": m, "residual": res, "refined": ref.astype(bool), "status": status, "coefficients": cf}
+
+    def forms(self, t: FTables, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For data matrices C (B, k, n): tpl_solve's x (B, nx) and which instances have them (the
+        others' pivot block or pencil system is singular for the solver, or C is not finite)."""
+        C = np.ascontiguousarray(C, dtype=float)
+        nx = t.n * t.nW + 1 if t.nW else t.k * t.nw + 1
+        x, ok = np.empty((C.shape[0], nx)), np.empty(C.shape[0], dtype=np.uint8)
+        self._forms(C.shape[0], _p(C), ctypes.byref(t.struct()), _p(x), _p(ok))
+        return x, ok.astype(bool)
 
     def hessenberg_eigenvalues(self, H: np.ndarray) -> tuple[np.ndarray, int]:
         """The eigenvalues of an upper Hessenberg matrix H by the kernel's own double-shift QR

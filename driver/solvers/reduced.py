@@ -10,8 +10,8 @@ eigenvectors give y at the roots, hence m; :mod:`driver.solvers.polish` refines 
 ones on X_[u] itself.  Charts are rotations of the two images about their centres: they keep the distortion
 model (|x|^2 and K = diag(f, f, 1) are invariant) and so the template's structure, and change
 its numbers.  :func:`solve_chart` runs the compiled kernel (:mod:`driver.solvers.kernel`) instead
-where the solver has one: the same steps per instance, with the eigenvectors of the near-real
-roots only.  The pencil formulation (:func:`pencil_forms`) is the same with one more step: the
+where the solver has one: the same steps per instance, the linear and pencil forms included,
+with the eigenvectors of the near-real roots only.  The pencil formulation (:func:`pencil_forms`) is the same with one more step: the
 relation's pencil turns the forms in v into forms in the monomials W of (s, λ), and v, y become
 W, (s, λ) throughout.
 """
@@ -153,11 +153,11 @@ def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_al
     singular pivot block or template gives NaN and infinite residuals.  ``compiled``: the kernel
     and its tables (:func:`driver.solvers.kernel.runtime`) to run instead of numpy; the residuals
     of the roots to refine are then left infinite (they are judged after the polishing)."""
+    if compiled is not None:
+        return _solve_compiled(tpl, C, near_real, refine_all, *compiled)
     L, bad = linear_forms(tpl, C)
     if tpl.pencil is not None:
         L, bad = pencil_forms(tpl, L, bad)
-    if compiled is not None:
-        return _solve_compiled(tpl, L, ~bad, near_real, refine_all, *compiled)
     y, refined, res, ok = numeric.chunked(lambda X: _solve_chunk(tpl, X, near_real, refine_all), L, ~bad,
                                           numeric.chunk_size(tpl), len(tpl.basis), tpl.s)
     m = coordinates(tpl, np.where(ok[:, None, None], L, 0.0), y)
@@ -165,19 +165,17 @@ def solve_chart(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_al
     return m, res, refined
 
 
-def _solve_compiled(tpl: ProblemTemplate, L: np.ndarray, ok: np.ndarray, near_real: float, refine_all: bool,
+def _solve_compiled(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refine_all: bool,
                     K: "kernel.Kernel", tb: "kernel.Tables") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    red = tpl.reduced
-    nb, size = L.shape[0], len(tpl.basis)
+    # the forms too in the kernel (kernel.c's tpl_forms: linear_forms and pencil_forms in one pass)
+    nb, size = C.shape[0], len(tpl.basis)
     m = np.full((nb, size, tpl.n), np.nan, dtype=complex)
     res = np.full((nb, size), np.inf)
     refined = np.zeros((nb, size), dtype=bool)
+    X, ok = K.forms(kernel.form_tables(tpl), C)
     good = np.flatnonzero(ok)
     if good.size:
-        # x: the pivot solve's entries, or for the pencil every coordinate's form in W (kernel.products)
-        rows = L[good][:, :tpl.n, :] if tpl.pencil is not None else L[good][:, red.pivots, :len(red.free)]
-        X = np.concatenate([rows.reshape(good.size, -1), np.ones((good.size, 1))], axis=1)
-        out = K.solve(tb, X, near_real, refine_all)
+        out = K.solve(tb, X[good], near_real, refine_all)
         done = out["status"] == 0
         t = good[done]
         m[t], res[t], refined[t] = out["m"][done], out["residual"][done], out["refined"][done]
