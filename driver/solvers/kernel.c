@@ -13,7 +13,7 @@
  * tpl_solve, per instance, from x (the entries R_(ij) of the pivot solve m_S = R m_W, then x[nx-1]
  * = 1):
  *   1. the generators' coefficients cf[g U + u] = sum of pcoef[p] * x[f_0] * ... * x[f_last] over
- *      the products p with ptgt[p] = g U + u (the expansion of the generators in y, precomputed by
+ *      the products p of coefficient g U + u (the expansion of the generators in y, precomputed by
  *      kernel.py: every choice of one entry of each factor's linear form, collapsed and merged),
  *      the products of all factors but the last once per distinct prefix;
  *   2. the template filled from cf (fill = (row, column, coefficient)), its square block E | R in
@@ -64,7 +64,8 @@ static void scale(li n, li lo, li hi, double *M, double *d)
             if (c + r >= 0.95 * s) continue;
             again = 1;
             d[i] *= f;
-            for (li j = 0; j < n; j++) { M[i + n * j] /= f; M[j + n * i] *= f; }
+            double g = 1.0 / f;                   /* exact: f is a power of 2 */
+            for (li j = 0; j < n; j++) { M[i + n * j] *= g; M[j + n * i] *= f; }
         }
     }
 }
@@ -444,8 +445,9 @@ static int block_action_matrix(const struct lapack *L, li nsq, li ne, li nb, lon
 struct rtables {
     i64 nx;                          /* entries of x per instance, the last one 1 */
     /* products, factors per product (padded with nx - 1): the first ones as one of the npre
-     * distinct prefixes of dpre factors (pre), then the last one (plast) */
-    i64 nprod, npre, dpre; const i64 *pre, *ppre, *plast; const double *pcoef; const i64 *ptgt;
+     * distinct prefixes of dpre factors (pre), then the last one (plast); by coefficient, those
+     * of coefficient t at toff[t] .. toff[t + 1] - 1 */
+    i64 nprod, npre, dpre; const i64 *pre, *ppre, *plast; const double *pcoef; const i64 *toff;
     i64 ncoef;                       /* generators x monomials of y */
     i64 nfill; const i64 *fill;      /* (row, column, coefficient index) */
     i64 nrow, nsq, nb, ne, s;        /* rows (= nsq), |E| + |R|, |B|, |E|, unknowns */
@@ -643,16 +645,28 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
         double complex *y = y_out + nb * s * b;
         status[b] = oom ? 3 : 0;
         if (!oom) {
-            /* 1. coefficients */
-            memset(cf, 0, sizeof(double) * T->ncoef);
+            /* 1. coefficients: each a sum in four partial sums (one running sum, or adds into
+             * memory, wait on each add in turn) */
             for (i64 q = 0; q < T->npre; q++) {
                 const i64 *f = T->pre + T->dpre * q;
                 double v = 1.0;
                 for (i64 c = 0; c < T->dpre; c++) v *= xb[f[c]];
                 pv[q] = v;
             }
-            for (i64 p = 0; p < T->nprod; p++)
-                cf[T->ptgt[p]] += T->pcoef[p] * pv[T->ppre[p]] * xb[T->plast[p]];
+            for (i64 t = 0; t < T->ncoef; t++) {
+                const i64 *pp = T->ppre, *pl = T->plast;
+                const double *pc = T->pcoef;
+                double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0;
+                i64 p = T->toff[t], e = T->toff[t + 1];
+                for (; p + 4 <= e; p += 4) {
+                    a0 += pc[p] * pv[pp[p]] * xb[pl[p]];
+                    a1 += pc[p + 1] * pv[pp[p + 1]] * xb[pl[p + 1]];
+                    a2 += pc[p + 2] * pv[pp[p + 2]] * xb[pl[p + 2]];
+                    a3 += pc[p + 3] * pv[pp[p + 3]] * xb[pl[p + 3]];
+                }
+                for (; p < e; p++) a0 += pc[p] * pv[pp[p]] * xb[pl[p]];
+                cf[t] = (a0 + a1) + (a2 + a3);
+            }
             /* 2. fill: at = the transposed square block, column-major, permuted; ab = the block
              * over B, row-major, rows permuted */
             memset(at, 0, sizeof(double) * nsq * nsq);

@@ -18,7 +18,7 @@ import itertools
 import subprocess
 from collections import defaultdict
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -36,7 +36,7 @@ _ptr = ctypes.c_void_p
 
 class _RTables(ctypes.Structure):
     _fields_ = [("nx", _i64), ("nprod", _i64), ("npre", _i64), ("dpre", _i64), ("pre", _ptr), ("ppre", _ptr),
-                ("plast", _ptr), ("pcoef", _ptr), ("ptgt", _ptr),
+                ("plast", _ptr), ("pcoef", _ptr), ("toff", _ptr),
                 ("ncoef", _i64), ("nfill", _i64), ("fill", _ptr), ("nrow", _i64), ("nsq", _i64), ("nb", _i64),
                 ("ne", _i64), ("s", _i64), ("action_rows", _ptr), ("gamma_index", _ptr), ("row_pos", _ptr),
                 ("col_pos", _ptr), ("nblk", _i64), ("blk_off", _ptr), ("ngen", _i64), ("nymon", _i64), ("ymon", _ptr),
@@ -71,7 +71,7 @@ class Tables:
     ppre: np.ndarray        # (P,) each product's prefix in pre
     plast: np.ndarray       # (P,) and its last factor
     pcoef: np.ndarray       # (P,)
-    ptgt: np.ndarray        # (P,) flat coefficient index g U + u
+    toff: np.ndarray        # (ncoef + 1,) the products of coefficient g U + u: toff[g U + u] .. toff[g U + u + 1] - 1
     ncoef: int
     fill: np.ndarray        # (entries, 3)
     nsq: int
@@ -90,9 +90,11 @@ class Tables:
     free: np.ndarray
     vexp: np.ndarray        # (|m_W|, s) the y-exponents of the free coordinates
 
-    def struct(self) -> _RTables:
+    @cached_property
+    def cstruct(self) -> _RTables:
+        """The struct, made once (building its 32 fields took ~3 % of f+E+λ pencil's time)."""
         return _RTables(self.nx, self.plast.shape[0], self.pre.shape[0], self.pre.shape[1], _p(self.pre), _p(self.ppre),
-                        _p(self.plast), _p(self.pcoef), _p(self.ptgt),
+                        _p(self.plast), _p(self.pcoef), _p(self.toff),
                         self.ncoef, self.fill.shape[0], _p(self.fill), self.nsq, self.nsq, self.nb, self.ne, self.s,
                         _p(self.action_rows), _p(self.gamma_index), _p(self.row_pos), _p(self.col_pos),
                         len(self.blk_off) - 1, _p(self.blk_off), self.ngen, self.ymon.shape[0], _p(self.ymon),
@@ -188,13 +190,14 @@ def tables(tpl: ProblemTemplate) -> Tables | None:
     if idx.shape[1] < 2:                      # a prefix of at least one factor (the 1 at x[nx - 1])
         idx = np.concatenate([np.full((idx.shape[0], 1), nx - 1, dtype=np.int64), idx], axis=1)
     pre, ppre = np.unique(idx[:, :-1], axis=0, return_inverse=True)
-    # by prefix, not by target: consecutive products then add into different coefficients (a run
-    # into one coefficient waits on each add in turn)
+    # by coefficient (the kernel sums each in registers), within one by prefix
     ppre = ppre.reshape(-1)
-    order = np.lexsort((idx[:, -1], ppre))
+    order = np.lexsort((idx[:, -1], ppre, tgt))
     idx, coef, tgt, ppre = idx[order], coef[order], tgt[order], ppre[order]
+    ncoef = len(tpl.degrees) * len(tpl.reduced.ymonomials)
+    toff = np.searchsorted(tgt, np.arange(ncoef + 1))
     return Tables(nx=nx, pre=_i(pre), ppre=_i(ppre), plast=_i(idx[:, -1]), pcoef=np.ascontiguousarray(coef),
-                  ptgt=_i(tgt), ncoef=len(tpl.degrees) * len(tpl.reduced.ymonomials), fill=_i(tpl.fill_index),
+                  toff=_i(toff), ncoef=ncoef, fill=_i(tpl.fill_index),
                   nsq=nsq, nb=len(tpl.basis), ne=tpl.n_e, s=tpl.s, action_rows=_i(tpl.action_rows),
                   gamma_index=_i(tpl.gamma_index), row_pos=_i(row_pos), col_pos=_i(col_pos), blk_off=_i(blk_off),
                   ngen=len(tpl.degrees), ymon=_i(red.ymonomials), n=tpl.n, pivots=_i(pivots), free=_i(free),
@@ -268,7 +271,8 @@ class PTables:
     owner: np.ndarray
     scale: np.ndarray
 
-    def struct(self) -> _PTables:
+    @cached_property
+    def cstruct(self) -> _PTables:
         return _PTables(self.n, self.ngen, self.fac.shape[0], self.fac.shape[1], _p(self.fac), _p(self.coef),
                         _p(self.owner), _p(self.scale))
 
@@ -322,7 +326,7 @@ class Kernel:
         cf, y = np.empty((nb, t.ncoef)), np.empty((nb, t.nb, t.s), dtype=complex)
         m, res = np.empty((nb, t.nb, t.n), dtype=complex), np.empty((nb, t.nb))
         ref, status = np.empty((nb, t.nb), dtype=np.uint8), np.empty(nb, dtype=np.int64)
-        self._solve(nb, _p(x), ctypes.byref(t.struct()), ctypes.byref(self._lapack), near_real, int(refine_all),
+        self._solve(nb, _p(x), ctypes.byref(t.cstruct), ctypes.byref(self._lapack), near_real, int(refine_all),
                     _p(cf), _p(y), _p(m), _p(res), _p(ref), _p(status))
         if np.any(status == 3):
             raise MemoryError(f"tpl_solve: out of memory for a template of {t.nsq} rows")
@@ -352,7 +356,7 @@ class Kernel:
         N = np.ascontiguousarray(N, dtype=float)
         m = np.ascontiguousarray(m, dtype=complex).copy()
         res = np.empty(m.shape[0])
-        self._polish(m.shape[0], N.shape[2], ctypes.byref(t.struct()), _p(N), _p(m), steps, _p(res))
+        self._polish(m.shape[0], N.shape[2], ctypes.byref(t.cstruct), _p(N), _p(m), steps, _p(res))
         return m, res
 
 
