@@ -322,6 +322,20 @@ def test_refinement_converges_quadratically_from_a_perturbed_root():
     assert e1 < 1e-7 and e2 < 1e-11 and e2 < e1 < e0
 
 
+def test_a_polished_root_counts_as_converged_only_within_polished_tol(monkeypatch):
+    import driver.solvers as S
+    assert S.POLISHED_TOL < S.RESIDUAL_TOL
+    s = load_solver("E+flambda", "pencil", fallback="none")
+    x1, x2, _ = problem_scenes(s.template, 5, seed=3)
+    assert not s.solve_batch(x1, x2)["unstable"].any()
+    monkeypatch.setattr(S, "POLISHED_TOL", 0.0)       # no polished root converges now
+    assert s.solve_batch(x1, x2)["unstable"].all()
+    out = load_solver("E+flambda", "pencil").solve_batch(x1, x2)
+    assert out["fallback"].all() and not out["unstable"].any()
+    # the null-space solvers keep Section 5's threshold
+    assert not load_solver("E+flambda", "template").solve_batch(x1, x2)["unstable"].any()
+
+
 def test_what_a_reduced_solver_leaves_unstable_its_fallback_solves(monkeypatch):
     import driver.solvers as S
     s = load_solver("f+E+lambda", "pencil")

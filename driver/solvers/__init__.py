@@ -53,7 +53,7 @@ from . import kernel, numeric, pivoted, polish, reduced
 from .recover import focal_length, split, unknown_name
 from .template import TEMPLATES, ProblemTemplate, TemplateError, load_template, template_path
 
-__all__ = ["BASIS_SELECTIONS", "DEFAULT_STRATEGY", "DESCRIPTORS", "FALLBACKS", "STRATEGIES", "Solver",
+__all__ = ["BASIS_SELECTIONS", "DEFAULT_STRATEGY", "DESCRIPTORS", "FALLBACKS", "POLISHED_TOL", "STRATEGIES", "Solver",
            "SolverInputError", "TemplateError", "load_solver", "normalize"]
 
 #: the thirteen minimal problems of Tables 1 and 2, as DistortionVarieties spells them
@@ -68,6 +68,14 @@ BASIS_SELECTIONS = ("auto", "standard", "pivoted")
 #: the default strategy where it is not "template": the solver measured best on the problem
 #: (tables/reproduced/dv-minimal-solvers.md; f+E+λ keeps Section 5's until one measures better)
 DEFAULT_STRATEGY = {"f+E+lambda": "paper", "lambda+F+lambda": "reduced", "lambda+E+lambda": "reduced"}
+#: a root of the reduced or pencil formulation, polished on X_[u] by Gauss-Newton (kernel.c's
+#: polish_points, polish.py), whose residual exceeds this did not converge (our threshold, in place
+#: of Section 5's RESIDUAL_TOL = 1e-8 for these solvers): converged, the polish leaves ~1e-16; f+E+λ
+#: pencil's roots stopped between 5e-11 and 9e-9 had errors of 1e-6 to 6e-6 where Section 5's solver
+#: found 1e-12 on the same scenes, and taken as converged they were neither retried in another chart
+#: nor sent to the fallback (20 000 scenes, seed 21: 23 missed with 1e-8, 10 with 1e-11, 9 with
+#: 1e-12 at twice the fallbacks; Section 5's solver 11)
+POLISHED_TOL = 1e-11
 #: "auto": an instance that a solver of the reduced or pencil formulation leaves unstable (some root
 #: unconverged in every chart) or singular is solved again by the problem's null-space solver
 #: (Section 5's for f+E+λ), whose failures are others (those formulations' charts fix one entry of
@@ -248,7 +256,8 @@ class Solver:
         m = np.full((nb, size, tpl.n), np.nan, dtype=complex)
         res = np.full((nb, size), np.inf)
         refined = np.zeros((nb, size), dtype=bool)
-        conv = lambda r, f: np.where(f, r <= RESIDUAL_TOL, r <= UNREFINED_TOL)  # noqa: E731
+        tol = POLISHED_TOL if tpl.reduced is not None else RESIDUAL_TOL
+        conv = lambda r, f: np.where(f, r <= tol, r <= UNREFINED_TOL)  # noqa: E731
         todo = np.flatnonzero(~degenerate)
         for c in range(charts):
             if todo.size == 0:

@@ -255,8 +255,9 @@ def form_tables(tpl: ProblemTemplate) -> FTables:
                         idx.append([f * nv + j for f, j in zip(fs, js)])
                         coef.append(c * float(pen.relation_collapse[where[e], u]))
                         tgt.append(target[u])
+    rel_idx = np.array(idx, dtype=np.int64).reshape(len(idx), -1) if idx else np.zeros((0, 1))
     return FTables(n=n, k=len(red.pivots), nw=nw, npar=npar, pivots=_i(red.pivots), free=_i(red.free),
-                   nW=0 if pen is None else pen.n_w, rel_idx=_i(np.array(idx, dtype=np.int64).reshape(len(idx), -1) if idx else np.zeros((0, 1))),
+                   nW=0 if pen is None else pen.n_w, rel_idx=_i(rel_idx),
                    rel_coef=np.ascontiguousarray(coef, dtype=float), rel_tgt=_i(tgt),
                    vmap=_i(np.zeros((0, 3)) if pen is None else pen.vmap))
 

@@ -11,9 +11,9 @@ ones on X_[u] itself.  Charts are rotations of the two images about their centre
 model (|x|^2 and K = diag(f, f, 1) are invariant) and so the template's structure, and change
 its numbers.  :func:`solve_chart` runs the compiled kernel (:mod:`driver.solvers.kernel`) instead
 where the solver has one: the same steps per instance, the linear and pencil forms included,
-with the eigenvectors of the near-real roots only.  The pencil formulation (:func:`pencil_forms`) is the same with one more step: the
-relation's pencil turns the forms in v into forms in the monomials W of (s, λ), and v, y become
-W, (s, λ) throughout.
+with the eigenvectors of the near-real roots only.  The pencil formulation (:func:`pencil_forms`)
+is the same with one more step: the relation's pencil turns the forms in v into forms in the
+monomials W of (s, λ), and v, y become W, (s, λ) throughout.
 """
 
 from __future__ import annotations
