@@ -508,9 +508,9 @@ static void root_out(const struct rtables *T, const double *xb, const double *cf
 }
 
 /* The data of tpl_solve from the data matrices C (k x n per instance, row-major), as
- * driver/solvers/reduced.py's linear_forms and pencil_forms: the pivot block C_S inverted (LU with
- * partial pivoting), its condition number in the 1-norm checked, R = -C_S^-1 C_W; for the pencil
- * formulation also the relation's c, d (its products of two or more linear-form entries, rtab),
+ * driver/solvers/reduced.py's linear_forms and pencil_forms: the pivot block C_S inverted
+ * (Gauss-Jordan with partial pivoting), its condition number in the 1-norm checked, R = -C_S^-1 C_W;
+ * for the pencil formulation also the relation's c, d (sums of products of linear-form entries),
  * the centre z* and direction of its lines, and every coordinate's form in the monomials W.
  * ok[b] = 0 where C is not finite, C_S or the pencil's 2 x 2 system is singular for the solver. */
 struct ftables {

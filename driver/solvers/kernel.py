@@ -221,8 +221,9 @@ class FTables:
     vmap: np.ndarray        # PencilTables.vmap
 
     def struct(self) -> _FTables:
+        # not cached: the thresholds are read at each call (tests change them)
         nv = self.nw + self.npar + 1
-        d = self.rel_idx.shape[1] if self.rel_idx.ndim == 2 else 0
+        d = self.rel_idx.shape[1]
         return _FTables(self.n, self.k, self.nw, self.npar, nv, _p(self.pivots), _p(self.free), int(self.nW > 0),
                         self.nW, self.rel_idx.shape[0], d, _p(self.rel_idx), _p(self.rel_coef), _p(self.rel_tgt),
                         self.vmap.shape[0], _p(self.vmap), reduced.PIVOT_COND, reduced.PENCIL_COND)
