@@ -62,6 +62,44 @@ def _public(row: dict[str, Any], solutions: int | None = None) -> str:
     return _size(best) + spurious + (f" (std {_size(std)})" if std and std != best else "")
 
 
+#: two miss counts differ when a two-sided binomial test of their split rejects equal rates at this level
+MISS_TEST_LEVEL = 0.05
+
+
+def measured_best(rows: dict[str, dict[str, Any]], problem: str) -> str | None:
+    """The strategy that measured best on ``problem`` (our rule for driver.solvers.DEFAULT_STRATEGY): the
+    fastest of those whose misses are not significantly more than the fewest (binomial test at
+    MISS_TEST_LEVEL on the two counts, equal scene counts), or None when no solver of it ran."""
+    from scipy.stats import binomtest
+    mine = {k.split("/")[1]: r for k, r in rows.items() if k.split("/")[0] == problem}
+    if not mine:
+        return None
+    fewest = min(r["missed"] / r["n"] for r in mine.values())
+
+    def as_good(r: dict[str, Any]) -> bool:
+        a, b = round(fewest * r["n"]), r["missed"]
+        return b <= a or binomtest(a, a + b, 0.5).pvalue >= MISS_TEST_LEVEL
+    return min((r["us_per_instance"], st) for st, r in mine.items() if as_good(r))[1]
+
+
+def defaults_section(rows: dict[str, dict[str, Any]]) -> list[str]:
+    """Each problem's default strategy against the one :func:`measured_best` picks from this sweep."""
+    from .solvers import DEFAULT_STRATEGY, DESCRIPTORS
+    lines = ["## Default solvers", "",
+             "`load_solver(problem)` runs `driver.solvers.DEFAULT_STRATEGY`'s strategy (else the null-space "
+             "template). Our rule for it, applied to this table: the fastest solver whose misses are not "
+             f"significantly more than the fewest of the problem's solvers (two-sided binomial test at "
+             f"{MISS_TEST_LEVEL:g} on the two counts).", "",
+             "| problem | default | measured best | |", "|---|---|---|---|"]
+    for d in DESCRIPTORS:
+        best = measured_best(rows, d)
+        if best is None:
+            continue
+        default = DEFAULT_STRATEGY.get(d, "template")
+        lines.append(f"| {d} | {default} | {best} | {'✓' if best == default else '✗'} |")
+    return lines + [""]
+
+
 def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any]) -> Path:
     from .solvers import DESCRIPTORS
     from .solvers.pivoted import PIVOTED_COLUMNS
@@ -139,6 +177,7 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
             hist = ", ".join(f"{k}: {100 * c / r['n']:.1f}" for k, c in r["real_roots"].items())
             lines.append(f"- **{key}** ({r['n']} scenes): {hist}")
     lines.append("")
+    lines += defaults_section(rows)
     lines += scenario_section(computed.get("scenarios", {}))
     path = out_dir / f"{REPORT}.md"
     path.write_text("\n".join(lines))

@@ -61,3 +61,15 @@ def test_the_minimal_sweep_reports_the_tables_by_each_solver(tmp_path):
     text = "\n".join(scenario_section(res))
     assert "| Table5 | paper | 40 |" in text and "| Table6 | pencil | 40 |" in text
     assert "Table7" not in text                        # no noise jobs: no rows
+
+
+def test_the_measured_best_solver_is_the_fastest_without_significantly_more_misses():
+    from driver.mpreport import defaults_section, measured_best
+    row = lambda missed, us: {"missed": missed, "n": 10000, "us_per_instance": us}  # noqa: E731
+    rows = {"E+lambda/template": row(1, 599), "E+lambda/reduced": row(6, 220), "E+lambda/greedy": row(2, 217),
+            "F+lambda/template": row(1, 114), "F+lambda/greedy": row(16, 42)}
+    assert measured_best(rows, "E+lambda") == "greedy"           # 2 and 6 against 1: noise
+    assert measured_best(rows, "F+lambda") == "template"         # 16 against 1: not noise
+    assert measured_best(rows, "E+flambda") is None
+    table = "\n".join(defaults_section(rows))
+    assert "| E+lambda | greedy | greedy | ✓ |" in table and "| F+lambda | greedy | template | ✗ |" in table

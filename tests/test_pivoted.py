@@ -53,14 +53,14 @@ def test_the_pivoted_basis_recovers_seeded_scenes_and_agrees_with_the_standard_o
 
 def test_auto_pivots_only_large_null_space_templates():
     assert load_solver("lambda1+E+flambda2").basis == "pivoted"        # 666 columns
-    assert load_solver("F+lambda").basis == "standard"                 # 34
-    assert load_solver("F+lambda", basis_selection="pivoted").basis == "pivoted"
+    assert load_solver("F+lambda", "template").basis == "standard"     # 34
+    assert load_solver("F+lambda", "template", basis_selection="pivoted").basis == "pivoted"
     assert load_solver("F+lambda", strategy="greedy").basis == "standard"
-    assert "basis 'pivoted'" in repr(load_solver("F+lambda", basis_selection="pivoted"))
+    assert "basis 'pivoted'" in repr(load_solver("F+lambda", "template", basis_selection="pivoted"))
 
 
 def test_a_small_template_with_the_pivoted_basis_finds_its_roots():
-    hits, _ = _found(load_solver("F+lambda", basis_selection="pivoted"), 30, seed=8)
+    hits, _ = _found(load_solver("F+lambda", "template", basis_selection="pivoted"), 30, seed=8)
     assert hits >= 29
 
 

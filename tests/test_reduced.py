@@ -229,9 +229,11 @@ def test_an_mp_job_of_a_reduced_solver_reproduces_its_seed(strategy, shape):
     assert a["strategy"] == strategy
 
 
-def test_lambda_e_lambda_and_lambda_f_lambda_default_to_their_reduced_solvers():
-    assert load_solver("lambda+E+lambda").strategy == "reduced" and load_solver("lambda+F+lambda").strategy == "reduced"
-    assert load_solver("E+lambda").strategy == "template" and load_solver("f+E+lambda").strategy == "paper"
+def test_each_problem_defaults_to_the_solver_measured_best():
+    assert load_solver("lambda+E+lambda").strategy == "greedy" and load_solver("lambda+F+lambda").strategy == "reduced"
+    assert load_solver("E+lambda").strategy == "greedy" and load_solver("f+E+lambda").strategy == "pencil"
+    assert load_solver("F+lambda").strategy == "greedy" and load_solver("E+flambda").strategy == "greedy"
+    assert load_solver("lambda1+F+lambda2").strategy == "greedy" and load_solver("f+E+flambda").strategy == "template"
 
 
 def test_the_reduced_polynomials_vanish_at_the_truth():

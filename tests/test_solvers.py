@@ -79,7 +79,7 @@ def test_single_instances_and_batches():
 
 
 def test_the_paper_strategy_of_f_e_lambda_agrees_with_the_general_template():
-    paper, general = load_solver("f+E+λ"), load_solver("f+E+lambda", strategy="template")
+    paper, general = load_solver("f+E+λ", "paper"), load_solver("f+E+lambda", strategy="template")
     assert paper.strategy == "paper" and paper.shape == (103, 126) and general.shape == (97, 120)
     assert paper.blocks == (95, 8, 23) and general.blocks == (89, 8, 23)   # |E|, |R|, |B|
     x1, x2, truth = problem_scenes(general.template, 10, seed=5)
@@ -307,7 +307,7 @@ def test_generator_polynomials_jacobian_and_residuals_agree_with_the_terms_in_m(
 
 def test_refinement_converges_quadratically_from_a_perturbed_root():
     from driver.solvers import numeric
-    s = load_solver("E+flambda")
+    s = load_solver("E+flambda", "template")
     tpl = s.template
     x1, x2, _ = problem_scenes(tpl, 4, 11)
     N, _ = numeric.null_space(numeric.data_matrix(tpl, x1, x2))
@@ -340,7 +340,8 @@ def test_what_a_reduced_solver_leaves_unstable_its_fallback_solves(monkeypatch):
     import driver.solvers as S
     s = load_solver("f+E+lambda", "pencil")
     assert s.fallback_strategy == "paper" and load_solver("E+lambda", "greedy").fallback_strategy == "template"
-    assert load_solver("E+lambda").fallback_strategy is None and load_solver("f+E+lambda").fallback_strategy is None
+    assert load_solver("E+lambda", "template").fallback_strategy is None
+    assert load_solver("f+E+lambda", "paper").fallback_strategy is None
     assert load_solver("E+lambda", "greedy", fallback="none").fallback_strategy is None
     # a problem whose null-space template is missing (as lambda1f+E+flambda2's) has no fallback
     greedy = load_solver("E+lambda", "greedy")
@@ -386,6 +387,40 @@ def test_the_fallback_finds_scenes_the_pencil_solver_cannot():
         assert e is not None and max(e.values()) < 1e-6
         e0 = errors(alone["solutions"][b], one)
         assert e0 is None or max(e0.values()) > 1e-6
+
+
+def test_charts_that_disagree_on_the_near_real_roots_leave_the_instance_to_the_fallback(monkeypatch):
+    import driver.solvers as S
+    s = load_solver("f+E+lambda", "pencil", fallback="none")
+    x1, x2, truth = problem_scenes(s.template, 3, seed=2)
+    assert not s.solve_batch(x1, x2)["unstable"].any()
+    orig = S.Solver._chart
+
+    def lose_a_pair(self, c, a, b, C, N0, rc):
+        # instance 1: chart 0 leaves a near-real root unconverged, the later charts converge
+        # everywhere with two near-real roots fewer (a real pair turned complex, unjudged)
+        m, res, near = orig(self, c, a, b, C, N0, rc)
+        for i in np.flatnonzero([np.array_equal(p, x1[1]) for p in a]):
+            k = np.flatnonzero(near[i])
+            if c == 0:
+                res[i, k[0]] = 1.0
+            else:
+                near[i, k[:2]], res[i, k[:2]], m[i, k[:2]] = False, 0.0, np.nan
+        return m, res, near
+    monkeypatch.setattr(S.Solver, "_chart", lose_a_pair)
+    assert s.solve_batch(x1, x2)["unstable"].tolist() == [False, True, False]
+    out = load_solver("f+E+lambda", "pencil").solve_batch(x1, x2)
+    assert out["fallback"].tolist() == [False, True, False] and not out["unstable"].any()
+    monkeypatch.undo()
+    # a real scene (seed 22, found in 20 000): chart 0 finds the truth with two roots unconverged,
+    # the last chart converges everywhere with two near-real roots fewer and without the truth
+    x1, x2, truth = problem_scenes(s.template, 20000, seed=22)
+    t = {k: v[6264] for k, v in truth.items()}
+    alone = s.solve_batch(x1[6264:6265], x2[6264:6265])
+    out = load_solver("f+E+lambda", "pencil").solve_batch(x1[6264:6265], x2[6264:6265])
+    assert alone["unstable"].tolist() == [True] and out["fallback"].tolist() == [True]
+    e0, e = errors(alone["solutions"][0], t), errors(out["solutions"][0], t)
+    assert max(e0.values()) > 1e-3 and max(e.values()) < 1e-6
 
 
 def test_a_bad_fallback_is_refused():

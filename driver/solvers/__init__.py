@@ -24,7 +24,8 @@ pencil formulation, ``Formulation => "Pencil"``, with a greedy basis: the reduce
 relation λ c(z) + d(z) = 0 parametrized by its lines z = z* + s v(λ), two unknowns (s, λ), no
 spurious solutions, the smallest templates: f+E+λ 16 x 39 with the 23 x 23 action matrix); f+E+λ
 has also ``"paper"`` (Section 5's 103 x 126 template with its compiled kernel,
-:func:`driver.minimal.solve_f_e_lambda`), its default until the general one measures better.
+:func:`driver.minimal.solve_f_e_lambda`).  Each problem's default is :data:`DEFAULT_STRATEGY`'s,
+the solver measured best (f+E+λ: "pencil").
 
 The null-space formulation's templates take the basis of the action matrix either from the
 template (its standard monomials) or per instance by QR with column pivoting among the
@@ -65,9 +66,14 @@ STRATEGIES = ("template", "reduced", "greedy", "pencil", "paper")
 #: standard monomials, per instance by column-pivoted QR (driver.solvers.pivoted), or "auto" (pivoted
 #: for templates of more than pivoted.PIVOTED_COLUMNS columns)
 BASIS_SELECTIONS = ("auto", "standard", "pivoted")
-#: the default strategy where it is not "template": the solver measured best on the problem
-#: (tables/reproduced/dv-minimal-solvers.md; f+E+λ keeps Section 5's until one measures better)
-DEFAULT_STRATEGY = {"f+E+lambda": "paper", "lambda+F+lambda": "reduced", "lambda+E+lambda": "reduced"}
+#: the default strategy where it is not "template": the solver measured best on the problem by our
+#: rule (driver.mpreport.measured_best: the fastest of those whose misses are not significantly more
+#: than the fewest), in the full sweep of tables/reproduced/dv-minimal-solvers.md, whose section
+#: "Default solvers" checks it; f+E+λ: the pencil solver (16 x 39, |B| 23), with which Tables 5-10
+#: are recomputed too
+DEFAULT_STRATEGY = {"F+lambda": "greedy", "lambda+F+lambda": "reduced", "lambda1+F+lambda2": "greedy",
+                    "E+lambda": "greedy", "lambda+E+lambda": "greedy", "E+flambda": "greedy",
+                    "f+E+lambda": "pencil"}
 #: a root of the reduced or pencil formulation, polished on X_[u] by Gauss-Newton (kernel.c's
 #: polish_points, polish.py), whose residual exceeds this did not converge (our threshold, in place
 #: of Section 5's RESIDUAL_TOL = 1e-8 for these solvers): converged, the polish leaves ~1e-16; f+E+λ
@@ -111,7 +117,7 @@ class Solver:
     basis_selection: str = "auto"
     fallback: str = "auto"
     unknowns: tuple[str, ...] = field(init=False)
-    compiled: tuple[kernel.Kernel, kernel.Tables] | None = field(init=False, repr=False)
+    compiled: tuple[kernel.Kernel, kernel.Tables] | None = field(default=None, init=False, repr=False)
     _fallback_solver: "Solver | None" = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -258,11 +264,13 @@ class Solver:
         refined = np.zeros((nb, size), dtype=bool)
         tol = POLISHED_TOL if tpl.reduced is not None else RESIDUAL_TOL
         conv = lambda r, f: np.where(f, r <= tol, r <= UNREFINED_TOL)  # noqa: E731
+        near = np.zeros(nb, dtype=int)          # the most near-real roots of a chart tried
         todo = np.flatnonzero(~degenerate)
         for c in range(charts):
             if todo.size == 0:
                 break
             m2, r2, f2 = self._chart(c, x1[todo], x2[todo], C[todo], N0[todo], return_complex)
+            near[todo] = np.maximum(near[todo], np.sum(f2, axis=1))
             better = np.sum(conv(r2, f2), axis=1) > np.sum(conv(res[todo], refined[todo]), axis=1)
             t = todo[better]
             m[t], res[t], refined[t] = m2[better], r2[better], f2[better]
@@ -272,6 +280,13 @@ class Solver:
                   for d, s in zip(degenerate, singular)]
         sols = self._solutions(m, res, refined, return_complex, imag_tol)
         unstable = ~degenerate & ~singular & ~np.all(conv(res, refined), axis=1)
+        if tpl.reduced is not None:
+            # charts that disagree on the number of near-real roots, the one kept with fewer: a
+            # real pair may have turned complex there (complex roots are not polished), so the
+            # fallback decides (f+E+λ pencil, 20 000 scenes each of seeds 22 and 23: misses 15 and
+            # 12 -> 14 and 11, fewer real solutions than Section 5's solver 12 -> 9 (seed 22), at
+            # 0.3 % more fallbacks)
+            unstable |= ~degenerate & ~singular & (np.sum(refined, axis=1) < near)
         return {"solutions": sols, "failed": degenerate | singular, "reason": reason, "unstable": unstable}
 
     def _chart(self, c: int, x1: np.ndarray, x2: np.ndarray, C: np.ndarray, N0: np.ndarray,
