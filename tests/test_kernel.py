@@ -109,24 +109,35 @@ def test_the_kernels_forms_flag_singular_instances_only(K, monkeypatch):
     assert not K.forms(kernel.form_tables(g), numeric.data_matrix(g, *problem_scenes(g, 2, 1)[:2]))[1].any()
 
 
-def test_only_the_near_real_eigenvectors_are_computed_and_they_are_dgeevs(K):
+def test_only_the_near_real_eigenvectors_are_computed_and_they_are_as_accurate_as_dgeevs(K):
     s = load_solver("f+E+lambda", "greedy")
-    tb = kernel.tables(s.template)
-    _, _, X = _inputs(s, 8, seed=5)
+    tpl, tb, n = s.template, kernel.tables(s.template), 60
+    C, _, X = _inputs(s, n, seed=5)
     near = K.solve(tb, X, 1e-2)
     full = K.solve(tb, X, 1e-2, refine_all=True)
     skipped = ~near["refined"] & (near["residual"] == 0)
     assert skipped.any() and np.all(np.isnan(near["y"][skipped]))
-    # the kernel's own double-shift QR against dgeev's eigenvalues: the same near-real roots, most of
-    # them to 1e-7 (an instance's ill-conditioned ones differ more between the two iterations)
-    nearest = []
-    for b in range(8):
+    for b in range(n):      # the same near-real roots as dgeev's eigenvalues
         mine = near["y"][b][near["refined"][b]]
         assert len(mine) == int(np.sum(np.all(np.abs(full["y"][b].imag) <= 1e-2 * (1 + np.abs(full["y"][b])), axis=-1)))
-        d = np.abs(mine[:, None, :] - full["y"][b][None, :, :]).max(axis=-1)
-        assert np.all(d.min(axis=1) < 1e-4 * (1 + np.abs(mine).max()))
-        nearest += list(d.min(axis=1))
-    assert np.median(nearest) < 1e-9 and np.mean(np.array(nearest) < 1e-7) > 0.8
+    # each near-real root (the kernel's eigenvalues, the chains' eigenvectors) and dgeev's nearest
+    # one against the root polished from it on X_[u], where that converged: as accurate (dgeev's
+    # iteration is not the truth: the kernel's differs from it most where both are off)
+    N0, _ = numeric.null_space(C)
+    ref, res = kernel.polish(K, tpl.reduced.model, N0, near["m"], near["refined"])
+    ok = near["refined"] & (res <= 1e-11)
+    unit = lambda m: m / np.linalg.norm(m, axis=-1, keepdims=True)  # noqa: E731
+    err_mine, err_dgeev = [], []
+    for b in range(n):
+        r = unit(ref[b][ok[b]])
+        for m, out in ((near["m"][b][ok[b]], err_mine), (full["m"][b], err_dgeev)):
+            u = unit(m)                                            # the sine of the angle to r
+            sin = np.linalg.norm(u[:, None, :] - (u @ np.conj(r).T)[:, :, None] * r[None], axis=-1)
+            out += list(np.nanmin(sin, axis=0))
+    err_mine, err_dgeev = np.array(err_mine), np.array(err_dgeev)
+    assert len(err_mine) > 300 and np.median(err_mine) < 1e-9
+    assert np.sum(err_mine > 1e-6) <= np.sum(err_dgeev > 1e-6) + 3
+    assert np.quantile(err_mine, 0.9) < 3 * np.quantile(err_dgeev, 0.9)
 
 
 def test_the_compiled_polishing_is_the_numpy_one(K):

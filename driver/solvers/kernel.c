@@ -8,7 +8,7 @@
  * (pointers passed in) where a call does enough work to pay for itself (one gemm, dgebal's
  * permutations, dgehrd, dgeev) and doing the small blocks' LU, the balancing's scaling, the
  * Hessenberg matrix's eigenvalues (dhseqr only where that iteration does not converge) and the
- * inverse iteration by hand.
+ * eigenvectors by hand.
  *
  * tpl_solve, per instance, from x (the entries R_(ij) of the pivot solve m_S = R m_W, then x[nx-1]
  * = 1):
@@ -19,8 +19,8 @@
  *   2. the template filled from cf (fill = (row, column, coefficient)), its square block E | R in
  *      block upper triangular order (row_pos, col_pos, blk_off, as fel_kernel.c), transposed;
  *   3. LU of each diagonal block, the normal forms of R in B, the action matrix
- *      (block_action_matrix), its near-real eigenvalues' eigenvectors (near_real_vectors; all
- *      of them by dgeev with refine_all);
+ *      (block_action_matrix), its near-real eigenvalues' eigenvectors (near_real_vectors: from
+ *      the action matrix's chains, chain_vector; all of them by dgeev with refine_all);
  *   4. y = the eigenvectors' entries at g_1..g_s over their entry at 1, m at each root, which
  *      roots are near-real (to be polished) and the others' residuals (root_out).
  * polish_points: Gauss-Newton on the generators of X_[u] at m = N g~ (N orthonormal), as
@@ -303,15 +303,105 @@ static int inverse_iteration_##SUF(li n, const double *H, double hn, S w, double
 DEFINE_INVIT(r, double, ABS1_R)
 DEFINE_INVIT(c, double complex, ABS1_C)
 
+/* The action matrix's rows g_a b = b' (b' in B) make chains b, g_a b, g_a^2 b, ... that end in a
+ * normal-form row: an eigenvector v for the eigenvalue w has v_b' = w v_b along each chain, so it is
+ * v_c = w^pos[c] h_chain[c], h a null vector of the nc x nc matrix polynomial
+ * P(w)[q][q'] = sum over c in chain q' of NF[end row of q][c] w^pos[c] - [q = q'] w^(len_q + 1),
+ * nc the number of chains (|R|' normal-form rows in use): a few dozen flops per root in place of an
+ * inverse iteration on the Hessenberg matrix and its back-transformation. */
+struct chains { li nc, top; li *chn, *pos, *row, *last; };
+
+/* chains of action_rows (per b: the index in B of g_a b, or -1 - its row of NF); 0 if they do
+ * not cover B once each (then the caller uses inverse iteration) */
+static int make_chains(li nb, const long long *action_rows, struct chains *C)
+{
+    unsigned char hit[nb];
+    memset(hit, 0, nb);
+    C->nc = 0; C->top = 0;
+    for (li j = 0; j < nb; j++) {
+        if (action_rows[j] >= nb) return 0;
+        if (action_rows[j] >= 0) { if (hit[action_rows[j]]++) return 0; }
+    }
+    for (li j = 0; j < nb; j++) C->chn[j] = -1;
+    for (li h = 0; h < nb; h++) {
+        if (hit[h]) continue;
+        li q = C->nc++, c = h, k = 0;
+        for (;;) {
+            if (C->chn[c] >= 0) return 0;
+            C->chn[c] = q; C->pos[c] = k;
+            if (action_rows[c] < 0) break;
+            c = (li)action_rows[c]; k++;
+        }
+        C->row[q] = (li)(-1 - action_rows[c]);
+        C->last[q] = k;
+        if (k + 1 > C->top) C->top = k + 1;
+    }
+    for (li j = 0; j < nb; j++) if (C->chn[j] < 0) return 0;
+    return 1;
+}
+
+/* v (nb entries) for the eigenvalue w from the chains: Gaussian elimination with complete pivoting
+ * on P(w), the last pivot taken as zero; 0 where v is not finite */
+#define DEFINE_CHAIN(SUF, S, ABS1)                                                                    \
+static int chain_vector_##SUF(li nb, const struct chains *C, const double *NF, S w, S *v)                    \
+{                                                                                                     \
+    li nc = C->nc;                                                                                    \
+    S P[nc * nc], wp[C->top + 1], h[nc];                                                             \
+    li rp[nc], cp[nc];                                                                                \
+    wp[0] = 1.0;                                                                                      \
+    for (li k = 1; k <= C->top; k++) wp[k] = wp[k - 1] * w;                                           \
+    for (li i = 0; i < nc * nc; i++) P[i] = 0.0;                                                      \
+    for (li q = 0; q < nc; q++) {                                                                     \
+        const double *nf = NF + nb * C->row[q];                                                       \
+        for (li c = 0; c < nb; c++) P[nc * q + C->chn[c]] += nf[c] * wp[C->pos[c]];                   \
+        P[nc * q + q] -= wp[C->last[q] + 1];                                                          \
+    }                                                                                                 \
+    for (li i = 0; i < nc; i++) { rp[i] = i; cp[i] = i; }                                             \
+    for (li k = 0; k + 1 < nc; k++) {                                                                 \
+        li bi = k, bj = k;                                                                            \
+        double big = -1.0;                                                                            \
+        for (li i = k; i < nc; i++)                                                                   \
+            for (li j = k; j < nc; j++)                                                               \
+                if (ABS1(P[nc * rp[i] + cp[j]]) > big) { big = ABS1(P[nc * rp[i] + cp[j]]); bi = i; bj = j; } \
+        if (!(big > 0.0)) return 0;                                                                   \
+        li t = rp[k]; rp[k] = rp[bi]; rp[bi] = t;                                                     \
+        t = cp[k]; cp[k] = cp[bj]; cp[bj] = t;                                                        \
+        S *pr = P + nc * rp[k], d = 1.0 / pr[cp[k]];                                                  \
+        for (li i = k + 1; i < nc; i++) {                                                             \
+            S *ri = P + nc * rp[i], l = ri[cp[k]] * d;                                                \
+            if (l != 0.0)                                                                             \
+                for (li j = k + 1; j < nc; j++) ri[cp[j]] -= l * pr[cp[j]];                           \
+        }                                                                                             \
+    }                                                                                                 \
+    h[cp[nc - 1]] = 1.0;                                                                              \
+    for (li k = nc - 2; k >= 0; k--) {                                                                \
+        const S *pr = P + nc * rp[k];                                                                 \
+        S a = 0.0;                                                                                    \
+        for (li j = k + 1; j < nc; j++) a += pr[cp[j]] * h[cp[j]];                                    \
+        h[cp[k]] = -a / pr[cp[k]];                                                                    \
+    }                                                                                                 \
+    double big = 0.0;                                                                                 \
+    for (li c = 0; c < nb; c++) { v[c] = wp[C->pos[c]] * h[C->chn[c]]; big = fmax(big, ABS1(v[c])); } \
+    if (!(big > 0.0) || !isfinite(big)) return 0;                                                     \
+    for (li c = 0; c < nb; c++) v[c] /= big;                                                          \
+    return 1;                                                                                         \
+}
+DEFINE_CHAIN(r, double, ABS1_R)
+DEFINE_CHAIN(c, double complex, ABS1_C)
+
 /* The eigenvectors of the near-real eigenvalues of the nb x nb matrix M (column-major, destroyed)
- * only: balancing, Hessenberg form, its eigenvalues (hessenberg_eigenvalues, no Schur vectors), inverse
- * iteration on the Hessenberg matrix for the selected ones, back to M's coordinates.  sel[j] = 1
+ * only: balancing, Hessenberg form, its eigenvalues (hessenberg_eigenvalues, no Schur vectors), then
+ * for the selected ones the chains' vector (C, from the normal forms NF; chain_vector) or, where
+ * there are no chains or that vector is not finite, inverse iteration on the Hessenberg matrix and
+ * back to M's coordinates.  (On 2000 scenes each of four problems the chains' vectors, polished,
+ * converged as often, and unpolished were as close to the polished roots.)  sel[j] = 1
  * where eigenvalue j (wr, wi) is near-real (a complex pair: both or neither); its vector is column
  * col[j] of V (a pair: the real and imaginary parts in col[j], col[j] + 1, for the eigenvalue with
  * wi > 0).  Returns 0, or dhseqr's info where the iteration by hand did not converge and dhseqr
  * failed too; a vector whose inverse iteration failed has sel[j] = 2. */
 static li near_real_vectors(const struct lapack *L, li nb, double *M, double near_real, double *wr, double *wi,
-                            double *H, double *V, double *work, li lwork, int *sel, li *col)
+                            double *H, double *V, double *work, li lwork, int *sel, li *col,
+                            const struct chains *C, const double *NF)
 {
     li ilo = 1, ihi = nb, info = 0, one = 1, mm = 0;
     double perm[nb], d[nb], tau[nb], VL[1], hn = 0.0;
@@ -343,6 +433,13 @@ static li near_real_vectors(const struct lapack *L, li nb, double *M, double nea
         if (pair) sel[j + 1] = 1;
         col[j] = mm;
         if (pair) col[j + 1] = mm;
+        if (C && (pair ? chain_vector_c(nb, C, NF, wr[j] + I * wi[j], x) : chain_vector_r(nb, C, NF, wr[j], V + nb * mm))) {
+            if (pair)   /* in M's own coordinates: no back-transformation */
+                for (li i = 0; i < nb; i++) { V[i + nb * mm] = creal(x[i]); V[i + nb * (mm + 1)] = cimag(x[i]); }
+            mm += pair ? 2 : 1;
+            if (pair) j++;
+            continue;
+        }
         int ok;
         if (pair) ok = inverse_iteration_c(nb, H, hn, wr[j] + I * wi[j], eps3, x);
         else ok = inverse_iteration_r(nb, H, hn, wr[j], eps3, V + nb * mm);
@@ -365,10 +462,12 @@ static li near_real_vectors(const struct lapack *L, li nb, double *M, double nea
             }
             for (li i = 0; i < nb; i++) z[i] *= d[i];
         }
-        mm += pair ? 2 : 1;
+        li nv = pair ? 2 : 1;
+        if (ok) L->gebak("P", "R", &nb, &ilo, &ihi, perm, &nv, V + nb * mm, &nb, &info, 1, 1);
+        if (info) return info;
+        mm += nv;
         if (pair) j++;
     }
-    if (mm) L->gebak("P", "R", &nb, &ilo, &ihi, perm, &mm, V, &nb, &info, 1, 1);
     return info;
 }
 
@@ -637,8 +736,11 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
     double *pv = malloc(sizeof(double) * (T->npre > 0 ? T->npre : 1));
     li *col = malloc(sizeof(li) * nb);
     int *sel = malloc(sizeof(int) * nb);
+    li *cbuf = malloc(sizeof(li) * 4 * nb);
     int oom = !at || !ab || !W || !M || !NF || !VR || !wr || !wi || !ipiv || !work || !H
-              || !col || !sel || !pv;
+              || !col || !sel || !pv || !cbuf;
+    struct chains chains = {0, 0, cbuf, cbuf + nb, cbuf + 2 * nb, cbuf + 3 * nb};
+    const struct chains *ch = !oom && make_chains(nb, T->action_rows, &chains) ? &chains : NULL;
     for (i64 b = 0; b < k; b++) {
         const double *xb = x + T->nx * b;
         double *cf = cf_out + T->ncoef * b;
@@ -689,7 +791,7 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
                 L->geev("N", "V", &nb, M, &nb, wr, wi, VL, &one, VR, &nb, work, &lwork, &info, 1, 1);
                 if (info != 0) status[b] = 2;
                 for (li j = 0; j < nb; j++) { sel[j] = 1; col[j] = wi[j] < 0.0 ? j - 1 : j; }
-            } else if (near_real_vectors(L, nb, M, near_real, wr, wi, H, VR, work, lwork, sel, col))
+            } else if (near_real_vectors(L, nb, M, near_real, wr, wi, H, VR, work, lwork, sel, col, ch, NF))
                 status[b] = 2;
         }
         for (li j = 0; j < nb; j++) {
@@ -721,7 +823,7 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
         }
     }
     free(at); free(ab); free(W); free(M); free(NF); free(VR); free(wr); free(wi); free(ipiv); free(work);
-    free(H); free(col); free(sel); free(pv);
+    free(H); free(col); free(sel); free(pv); free(cbuf);
 }
 
 /* The generators of X_[u] in m, for polish_points: term t is coef[t] * m[fac[dmax t]] * ... (the
