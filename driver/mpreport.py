@@ -64,12 +64,16 @@ def _public(row: dict[str, Any], solutions: int | None = None) -> str:
 
 #: two miss counts differ when a two-sided binomial test of their split rejects equal rates at this level
 MISS_TEST_LEVEL = 0.05
+#: a default within this share of the fastest solver's time stays (the sweeps' times vary by 5-10 %
+#: between runs on a shared machine: f+E+λ's paper solver 317 and 336 µs in two full sweeps)
+TIME_TOLERANCE = 0.10
 
 
-def measured_best(rows: dict[str, dict[str, Any]], problem: str) -> str | None:
-    """The strategy that measured best on ``problem`` (our rule for driver.solvers.DEFAULT_STRATEGY): the
-    fastest of those whose misses are not significantly more than the fewest (binomial test at
-    MISS_TEST_LEVEL on the two counts, equal scene counts), or None when no solver of it ran."""
+def measured_best(rows: dict[str, dict[str, Any]], problem: str, default: str | None = None) -> str | None:
+    """The strategy that measured best on ``problem`` (our rule for driver.solvers.DEFAULT_STRATEGY):
+    of the solvers whose misses are not significantly more than the fewest (binomial test at
+    MISS_TEST_LEVEL on the two counts, equal scene counts), ``default`` where it is one of them
+    within TIME_TOLERANCE of the fastest's time, else the fastest; None when no solver of it ran."""
     from scipy.stats import binomtest
     mine = {k.split("/")[1]: r for k, r in rows.items() if k.split("/")[0] == problem}
     if not mine:
@@ -79,7 +83,11 @@ def measured_best(rows: dict[str, dict[str, Any]], problem: str) -> str | None:
     def as_good(r: dict[str, Any]) -> bool:
         a, b = round(fewest * r["n"]), r["missed"]
         return b <= a or binomtest(a, a + b, 0.5).pvalue >= MISS_TEST_LEVEL
-    return min((r["us_per_instance"], st) for st, r in mine.items() if as_good(r))[1]
+    good = {st: r["us_per_instance"] for st, r in mine.items() if as_good(r)}
+    fastest = min(good, key=good.get)
+    if default in good and good[default] <= (1 + TIME_TOLERANCE) * good[fastest]:
+        return default
+    return fastest
 
 
 def defaults_section(rows: dict[str, dict[str, Any]]) -> list[str]:
@@ -87,15 +95,16 @@ def defaults_section(rows: dict[str, dict[str, Any]]) -> list[str]:
     from .solvers import DEFAULT_STRATEGY, DESCRIPTORS
     lines = ["## Default solvers", "",
              "`load_solver(problem)` runs `driver.solvers.DEFAULT_STRATEGY`'s strategy (else the null-space "
-             "template). Our rule for it, applied to this table: the fastest solver whose misses are not "
-             f"significantly more than the fewest of the problem's solvers (two-sided binomial test at "
-             f"{MISS_TEST_LEVEL:g} on the two counts).", "",
+             "template). Our rule for it, applied to this table: of the problem's solvers whose misses are not "
+             f"significantly more than the fewest (two-sided binomial test at {MISS_TEST_LEVEL:g} on the two "
+             f"counts), the default where its time is within {100 * TIME_TOLERANCE:g} % of the fastest's (the "
+             "sweeps' times vary by that much between runs), else the fastest.", "",
              "| problem | default | measured best | |", "|---|---|---|---|"]
     for d in DESCRIPTORS:
-        best = measured_best(rows, d)
+        default = DEFAULT_STRATEGY.get(d, "template")
+        best = measured_best(rows, d, default)
         if best is None:
             continue
-        default = DEFAULT_STRATEGY.get(d, "template")
         lines.append(f"| {d} | {default} | {best} | {'✓' if best == default else '✗'} |")
     return lines + [""]
 

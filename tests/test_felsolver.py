@@ -71,5 +71,9 @@ def test_the_measured_best_solver_is_the_fastest_without_significantly_more_miss
     assert measured_best(rows, "E+lambda") == "greedy"           # 2 and 6 against 1: noise
     assert measured_best(rows, "F+lambda") == "template"         # 16 against 1: not noise
     assert measured_best(rows, "E+flambda") is None
+    # a default within TIME_TOLERANCE of the fastest stays; one slower than that does not
+    assert measured_best(rows, "E+lambda", "reduced") == "reduced"   # 220 against 217
+    assert measured_best(rows, "E+lambda", "template") == "greedy"   # 599
+    assert measured_best(rows, "F+lambda", "greedy") == "template"   # not among the good ones
     table = "\n".join(defaults_section(rows))
     assert "| E+lambda | greedy | greedy | ✓ |" in table and "| F+lambda | greedy | template | ✗ |" in table
