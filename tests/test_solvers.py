@@ -336,9 +336,17 @@ def test_a_polished_root_counts_as_converged_only_within_polished_tol(monkeypatc
     assert not load_solver("E+flambda", "template").solve_batch(x1, x2)["unstable"].any()
 
 
-def test_what_a_reduced_solver_leaves_unstable_its_fallback_solves(monkeypatch):
+def _solver(*args, compact: bool = True, **kw):
+    """load_solver with the compiled runtime's compact path on or off (Solver.compact)."""
+    s = load_solver(*args, **kw)
+    s.compact = compact
+    return s
+
+
+@pytest.mark.parametrize("compact", [True, False])
+def test_what_a_reduced_solver_leaves_unstable_its_fallback_solves(monkeypatch, compact):
     import driver.solvers as S
-    s = load_solver("f+E+lambda", "pencil")
+    s = _solver("f+E+lambda", "pencil", compact=compact)
     assert s.fallback_strategy == "paper" and load_solver("E+lambda", "greedy").fallback_strategy == "template"
     assert load_solver("E+lambda", "template").fallback_strategy is None
     assert load_solver("f+E+lambda", "paper").fallback_strategy is None
@@ -352,14 +360,20 @@ def test_what_a_reduced_solver_leaves_unstable_its_fallback_solves(monkeypatch):
     own = s.solve_batch(x1, x2)
     assert not own["fallback"].any() and not own["unstable"].any()
     # the near-real roots of instances 1 and 4 unconverged in every chart: those two are solved again
-    orig = S.Solver._chart
+    orig, orig_compact = S.Solver._chart, S.Solver._chart_compact
 
     def spoiled(self, c, a, b, C, N0, rc):
         m, res, near = orig(self, c, a, b, C, N0, rc)
         hit = np.array([any(np.array_equal(p, x1[i]) for i in (1, 4)) for p in a])
         res[hit[:, None] & near] = 1.0          # their near-real roots: unstable, not singular
         return m, res, near
+
+    def spoiled_compact(self, c, a, b, C, N0, todo):
+        inst, m, res, ref, failed = orig_compact(self, c, a, b, C, N0, todo)
+        res[np.isin(inst, [1, 4]) & ref] = 1.0
+        return inst, m, res, ref, failed
     monkeypatch.setattr(S.Solver, "_chart", spoiled)
+    monkeypatch.setattr(S.Solver, "_chart_compact", spoiled_compact)
     out = s.solve_batch(x1, x2)
     paper = load_solver("f+E+lambda", "paper").solve_batch(x1[[1, 4]], x2[[1, 4]])
     assert out["fallback"].tolist() == [False, True, False, False, True, False] and not out["unstable"].any()
@@ -367,7 +381,7 @@ def test_what_a_reduced_solver_leaves_unstable_its_fallback_solves(monkeypatch):
         assert [sol["lam"] for sol in out["solutions"][i]] == [sol["lam"] for sol in paper["solutions"][j]]
     for i in (0, 2, 3, 5):
         assert [sol["lam"] for sol in out["solutions"][i]] == [sol["lam"] for sol in own["solutions"][i]]
-    alone = load_solver("f+E+lambda", "pencil", fallback="none").solve_batch(x1, x2)
+    alone = _solver("f+E+lambda", "pencil", fallback="none", compact=compact).solve_batch(x1, x2)
     assert alone["unstable"].tolist() == [False, True, False, False, True, False] and not alone["fallback"].any()
 
 
@@ -389,12 +403,24 @@ def test_the_fallback_finds_scenes_the_pencil_solver_cannot():
         assert e0 is None or max(e0.values()) > 1e-6
 
 
-def test_charts_that_disagree_on_the_near_real_roots_leave_the_instance_to_the_fallback(monkeypatch):
+@pytest.mark.parametrize("compact", [True, False])
+def test_charts_that_disagree_on_the_near_real_roots_leave_the_instance_to_the_fallback(monkeypatch, compact):
     import driver.solvers as S
-    s = load_solver("f+E+lambda", "pencil", fallback="none")
+    s = _solver("f+E+lambda", "pencil", fallback="none", compact=compact)
     x1, x2, truth = problem_scenes(s.template, 3, seed=2)
     assert not s.solve_batch(x1, x2)["unstable"].any()
-    orig = S.Solver._chart
+    orig, orig_compact = S.Solver._chart, S.Solver._chart_compact
+
+    def lose_a_pair_compact(self, c, a, b, C, N0, todo):
+        # the same on the compact output: a root made clearly complex is one left out, or (as
+        # here) one of residual 0 that is not refined
+        inst, m, res, ref, failed = orig_compact(self, c, a, b, C, N0, todo)
+        k = np.flatnonzero((inst == 1) & ref)
+        if c == 0:
+            res[k[0]] = 1.0
+        else:
+            ref[k[:2]], res[k[:2]], m[k[:2]] = False, 0.0, np.nan
+        return inst, m, res, ref, failed
 
     def lose_a_pair(self, c, a, b, C, N0, rc):
         # instance 1: chart 0 leaves a near-real root unconverged, the later charts converge
@@ -408,8 +434,9 @@ def test_charts_that_disagree_on_the_near_real_roots_leave_the_instance_to_the_f
                 near[i, k[:2]], res[i, k[:2]], m[i, k[:2]] = False, 0.0, np.nan
         return m, res, near
     monkeypatch.setattr(S.Solver, "_chart", lose_a_pair)
+    monkeypatch.setattr(S.Solver, "_chart_compact", lose_a_pair_compact)
     assert s.solve_batch(x1, x2)["unstable"].tolist() == [False, True, False]
-    out = load_solver("f+E+lambda", "pencil").solve_batch(x1, x2)
+    out = _solver("f+E+lambda", "pencil", compact=compact).solve_batch(x1, x2)
     assert out["fallback"].tolist() == [False, True, False] and not out["unstable"].any()
     monkeypatch.undo()
     # a real scene (seed 22, found in 20 000): chart 0 finds the truth with two roots unconverged,
@@ -417,7 +444,7 @@ def test_charts_that_disagree_on_the_near_real_roots_leave_the_instance_to_the_f
     x1, x2, truth = problem_scenes(s.template, 20000, seed=22)
     t = {k: v[6264] for k, v in truth.items()}
     alone = s.solve_batch(x1[6264:6265], x2[6264:6265])
-    out = load_solver("f+E+lambda", "pencil").solve_batch(x1[6264:6265], x2[6264:6265])
+    out = _solver("f+E+lambda", "pencil", compact=compact).solve_batch(x1[6264:6265], x2[6264:6265])
     assert alone["unstable"].tolist() == [True] and out["fallback"].tolist() == [True]
     e0, e = errors(alone["solutions"][0], t), errors(out["solutions"][0], t)
     assert max(e0.values()) > 1e-3 and max(e.values()) < 1e-6
@@ -428,13 +455,20 @@ def test_a_bad_fallback_is_refused():
         load_solver("E+lambda", "greedy", fallback="yes")
 
 
-def test_a_template_singular_in_every_chart_falls_back_but_degenerate_data_do_not(monkeypatch):
+@pytest.mark.parametrize("compact", [True, False])
+def test_a_template_singular_in_every_chart_falls_back_but_degenerate_data_do_not(monkeypatch, compact):
     import driver.solvers as S
-    s = load_solver("E+flambda", "pencil", backend="c")          # the fallback: numpy's null-space solver
+    s = _solver("E+flambda", "pencil", backend="c", compact=compact)   # the fallback: numpy's null-space solver
     assert s.fallback_strategy == "template"
     x1, x2, truth = problem_scenes(s.template, 3, seed=4)
     x1[2], x2[2] = 0.0, 0.0                                      # degenerate data
-    orig = S.Solver._chart
+    orig, orig_compact = S.Solver._chart, S.Solver._chart_compact
+
+    def singular_compact(self, c, a, b, C, N0, todo):
+        inst, m, res, ref, failed = orig_compact(self, c, a, b, C, N0, todo)
+        failed[todo == 0] = True                                 # instance 0: its template singular
+        keep = inst != 0
+        return inst[keep], m[keep], res[keep], ref[keep], failed
 
     def singular(self, c, a, b, C, N0, rc):
         m, res, near = orig(self, c, a, b, C, N0, rc)
@@ -442,10 +476,71 @@ def test_a_template_singular_in_every_chart_falls_back_but_degenerate_data_do_no
             res[np.array([np.array_equal(p, x1[0]) for p in a])] = np.inf
         return m, res, near
     monkeypatch.setattr(S.Solver, "_chart", singular)
+    monkeypatch.setattr(S.Solver, "_chart_compact", singular_compact)
     out = s.solve_batch(x1, x2)
     assert out["fallback"].tolist() == [True, False, False] and out["failed"].tolist() == [False, False, True]
     assert out["reason"] == [None, None, "degenerate data"]
     e = errors(out["solutions"][0], {k: v[0] for k, v in truth.items()})
     assert max(e.values()) < 1e-6
-    alone = load_solver("E+flambda", "pencil", fallback="none").solve_batch(x1, x2)
+    alone = _solver("E+flambda", "pencil", fallback="none", compact=compact).solve_batch(x1, x2)
     assert alone["reason"] == ["singular elimination template", None, "degenerate data"]
+
+
+@pytest.mark.parametrize("descriptor,strategy", [("f+E+lambda", "pencil"), ("f+E+lambda", "reduced"),
+                                                 ("E+flambda", "greedy"), ("lambda+F+lambda", "reduced"),
+                                                 ("E+lambda", "greedy")])
+def test_the_compact_path_gives_what_the_full_arrays_give(descriptor, strategy):
+    # the compiled runtime's compact output (the roots computed only, polished in place, F and
+    # the unknowns by finish_points) against the full arrays of every root and numpy's recovery
+    s = _solver(descriptor, strategy, backend="c")
+    x1, x2, truth = problem_scenes(s.template, 300, seed=12)
+    a = s.solve_batch(x1, x2)
+    s.compact = False
+    b = s.solve_batch(x1, x2)
+    for k in ("failed", "unstable", "fallback"):
+        assert a[k].tolist() == b[k].tolist()
+    assert a["reason"] == b["reason"]
+    assert sum(map(len, a["solutions"])) > 300
+    for u, v in zip(a["solutions"], b["solutions"]):
+        assert len(u) == len(v)
+        for p, q in zip(u, v):
+            assert p.keys() == q.keys() and p["real"] is True
+            for k in p:
+                np.testing.assert_allclose(p[k], q[k], rtol=1e-7, atol=1e-12)
+
+
+def test_finish_points_recovers_F_the_distortion_and_f_as_numpy_does():
+    from driver.solvers import kernel
+    from driver.solvers.recover import split
+    for d in ("f+E+lambda", "E+flambda", "lambda1+F+lambda2"):
+        s = load_solver(d, backend="c")
+        K, _ = s.compiled
+        rng = np.random.default_rng(3)
+        m = rng.normal(size=(50, s.template.n)) * np.exp(1j * rng.uniform(0, 6.3, size=(50, 1)))  # real up to phase
+        m[-1] += 1e-3j * rng.normal(size=s.template.n)                                         # not real
+        r = K.finish(kernel.finish_tables(s.template), m, 1e-8)
+        assert r["real"].tolist() == [True] * 49 + [False]
+        u = m / np.linalg.norm(m, axis=-1, keepdims=True)
+        u = u * np.conj(u[np.arange(50), np.argmax(np.abs(u), axis=-1)])[:, None]
+        u = u / np.abs(u[np.arange(50), np.argmax(np.abs(u), axis=-1)])[:, None]
+        X, lam = split(s.template, u[:49].real)
+        F = X / np.linalg.norm(X, axis=(-2, -1), keepdims=True)
+        np.testing.assert_allclose(r["F"][:49], F, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(r["params"][:49], lam, rtol=1e-10)
+        if "f" in s.unknowns:
+            np.testing.assert_allclose(r["f"][:49], focal_length(s.template.model, F), rtol=1e-9)
+        else:
+            assert np.isnan(r["f"]).all()
+
+
+def test_polish_refuses_indices_outside_its_bases():
+    from driver.solvers import kernel
+    s = load_solver("f+E+lambda", "pencil", backend="c")
+    K, _ = s.compiled
+    pt = kernel.polish_tables(s.template.reduced.model)
+    N = np.linalg.qr(np.random.default_rng(1).normal(size=(2, s.template.n, 5)))[0]
+    m = np.ones((3, s.template.n), dtype=complex)
+    with pytest.raises(ValueError, match="inst must give"):
+        K.polish(pt, N, m, 3, inst=np.array([0, 1, 2]))
+    with pytest.raises(ValueError, match="3 points but 2"):
+        K.polish(pt, N, m, 3)

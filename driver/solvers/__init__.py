@@ -118,6 +118,9 @@ class Solver:
     fallback: str = "auto"
     unknowns: tuple[str, ...] = field(init=False)
     compiled: tuple[kernel.Kernel, kernel.Tables] | None = field(default=None, init=False, repr=False)
+    #: the compiled runtime's compact path for the real solutions (_solve_compact); False runs the
+    #: full arrays of every root, as for return_complex (the tests compare the two)
+    compact: bool = field(default=True, init=False, repr=False)
     _fallback_solver: "Solver | None" = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -255,6 +258,8 @@ class Solver:
                    charts: int) -> dict[str, Any]:
         """solve_batch with this solver's template alone, in its charts."""
         tpl = self.template
+        if self.compiled is not None and tpl.reduced is not None and self.compact and not return_complex:
+            return self._solve_compact(x1, x2, imag_tol, charts)
         nb, size = x1.shape[0], len(tpl.basis)
         C = numeric.data_matrix(tpl, x1, x2)
         N0, rdiag = numeric.null_space(C)
@@ -288,6 +293,92 @@ class Solver:
             # 0.3 % more fallbacks)
             unstable |= ~degenerate & ~singular & (np.sum(refined, axis=1) < near)
         return {"solutions": sols, "failed": degenerate | singular, "reason": reason, "unstable": unstable}
+
+    def _solve_compact(self, x1: np.ndarray, x2: np.ndarray, imag_tol: float, charts: int) -> dict[str, Any]:
+        """_solve_own by the kernel's compact output (the real solutions of the reduced and pencil
+        formulations): per chart only the roots computed, kept per instance from the chart with
+        the most converged roots, the same rule and result as the full arrays."""
+        tpl, (K, _) = self.template, self.compiled
+        nb, size = x1.shape[0], len(tpl.basis)
+        C = numeric.data_matrix(tpl, x1, x2)
+        N0, rdiag = numeric.null_space(C)
+        degenerate = numeric.degenerate(rdiag)
+        kept = np.full(nb, -1)                  # the chart kept, -1 for none
+        best = np.zeros(nb, dtype=np.int64)     # its converged roots (the clearly complex ones count)
+        refined = np.zeros(nb, dtype=np.int64)  # its near-real roots
+        near = np.zeros(nb, dtype=np.int64)     # the most near-real roots of a chart tried
+        done = []
+        todo = np.flatnonzero(~degenerate)
+        for c in range(charts):
+            if todo.size == 0:
+                break
+            inst, m, res, ref, failed = self._chart_compact(c, x1[todo], x2[todo], C[todo], N0, todo)
+            conv = np.where(ref, res <= POLISHED_TOL, res <= UNREFINED_TOL)
+            nt = todo.size
+            loc = np.searchsorted(todo, inst)
+            ngood = size - np.bincount(loc, minlength=nt) + np.bincount(loc, weights=conv, minlength=nt).astype(np.int64)
+            ngood[failed] = 0
+            nref = np.bincount(loc, weights=ref, minlength=nt).astype(np.int64)
+            near[todo] = np.maximum(near[todo], nref)
+            better = ngood > best[todo]
+            t = todo[better]
+            kept[t], best[t], refined[t] = c, ngood[better], nref[better]
+            done.append((inst, m, res, ref))
+            todo = todo[best[todo] < size]
+        singular = ~degenerate & (kept < 0)
+        reason = ["degenerate data" if d else "singular elimination template" if s else None
+                  for d, s in zip(degenerate, singular)]
+        unstable = ~degenerate & ~singular & (best < size)
+        # charts that disagree on the number of near-real roots (see _solve_own)
+        unstable |= ~degenerate & ~singular & (refined < near)
+        parts = [(inst[s], m[s], res[s]) for c, (inst, m, res, ref) in enumerate(done)
+                 for s in [ref & (kept[inst] == c) & np.all(np.isfinite(m), axis=-1)]]
+        inst = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0, dtype=np.int64)
+        order = np.argsort(inst, kind="stable")
+        m = np.concatenate([p[1] for p in parts])[order] if parts else np.zeros((0, tpl.n), dtype=complex)
+        res = np.concatenate([p[2] for p in parts])[order] if parts else np.zeros(0)
+        sols = self._solutions_compact(nb, inst[order], m, res, imag_tol)
+        return {"solutions": sols, "failed": degenerate | singular, "reason": reason, "unstable": unstable}
+
+    def _chart_compact(self, c: int, x1: np.ndarray, x2: np.ndarray, C: np.ndarray, N0: np.ndarray,
+                       todo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """_chart by the kernel's compact output for the instances todo: per root computed its
+        instance (an index into N0), m, residual and refined flag, and per instance of todo whether
+        it failed; the near-real roots polished in place on X_[u]."""
+        tpl, (K, tb) = self.template, self.compiled
+        M1, M2 = reduced.chart_maps(N_CHARTS)[c]
+        Cr = C if c == 0 else numeric.data_matrix(tpl, x1 @ M1.T, x2 @ M2.T)
+        inst, m, res, ref, failed = reduced.solve_chart_compact(tpl, Cr, NEAR_REAL, K, tb)
+        inst = todo[inst]
+        if c:
+            m = m @ reduced.chart_coordinate_map(tpl, c, N_CHARTS)
+        sel = np.flatnonzero(ref & np.all(np.isfinite(m), axis=-1))
+        if sel.size == m.shape[0]:
+            _, res = K.polish(kernel.polish_tables(tpl.reduced.model), N0, m, 3, inst=inst, inplace=True)
+        elif sel.size:
+            m[sel], res[sel] = K.polish(kernel.polish_tables(tpl.reduced.model), N0, m[sel], 3, inst=inst[sel])
+        return inst, m, res, ref, failed
+
+    def _solutions_compact(self, nb: int, inst: np.ndarray, m: np.ndarray, res: np.ndarray,
+                           imag_tol: float) -> list[list[dict[str, Any]]]:
+        """_solutions for the refined roots m (P, n) of the instances inst (sorted), by the
+        kernel's finish_points (F, the parameters and f of the real ones)."""
+        tpl, (K, _) = self.template, self.compiled
+        out: list[list[dict[str, Any]]] = [[] for _ in range(nb)]
+        r = K.finish(kernel.finish_tables(tpl), m, imag_tol)
+        real = r["real"]
+        names = [unknown_name(p) for p in tpl.parameters]
+        cols = [r["params"][real, q].tolist() for q in range(len(names))]
+        if "f" in self.unknowns:
+            names = names + ["f"]
+            f = r["f"][real] if tpl.model != "G" else focal_length(tpl.model, r["F"][real])
+            cols.append(f.tolist())
+        keys = ("F", *names, "real", "residual")
+        Fl = list(r["F"][real])
+        n = int(real.sum())
+        for b, sol in zip(inst[real].tolist(), _records(keys, [Fl, *cols, [True] * n, res[real].tolist()])):
+            out[b].append(sol)
+        return out
 
     def _chart(self, c: int, x1: np.ndarray, x2: np.ndarray, C: np.ndarray, N0: np.ndarray,
                return_complex: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

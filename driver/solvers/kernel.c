@@ -22,10 +22,12 @@
  *      (block_action_matrix), its near-real eigenvalues' eigenvectors (near_real_vectors: from
  *      the action matrix's chains, chain_vector; all of them by dgeev with refine_all);
  *   4. y = the eigenvectors' entries at g_1..g_s over their entry at 1, m at each root, which
- *      roots are near-real (to be polished) and the others' residuals (root_out).
+ *      roots are near-real (to be polished) and the others' residuals (root_out); every root, or
+ *      in the compact output the roots computed only (not the clearly complex ones).
  * polish_points: Gauss-Newton on the generators of X_[u] at m = N g~ (N orthonormal), as
  * driver/solvers/polish.py, and the residual (the largest generator at m / |m| over its sum of
- * |coefficients|).
+ * |coefficients|).  finish_points: F, the parameters and f of the real points, as
+ * driver/solvers/recover.py.
  */
 #include <complex.h>
 #include <math.h>
@@ -717,10 +719,15 @@ void tpl_forms(i64 nbatch, const double *Cm, const struct ftables *T, double *x_
     }
 }
 
-/* status: 0 ok, 1 singular template, 2 eig did not converge, 3 out of memory (y NaN then) */
+/* status: 0 ok, 1 singular template, 2 eig did not converge, 3 out of memory (y NaN then).
+ * With root_idx (compact output) only the roots computed are written, one after the other: m,
+ * res and ref of root p to m_out[n p], res_out[p], ref_out[p], its instance times |B| plus its
+ * index to root_idx[p], their number to *count; cf_out and y_out are then not written (may be
+ * NULL).  The clearly complex roots left out are those of residual 0 (not judged) in the full
+ * output. */
 void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lapack *L, double near_real,
                i64 refine_all, double *cf_out, double complex *y_out, double complex *m_out, double *res_out,
-               unsigned char *ref_out, i64 *status)
+               unsigned char *ref_out, i64 *status, i64 *root_idx, i64 *count)
 {
     li nsq = (li)T->nsq, nr = (li)(T->nsq - T->ne), nb = (li)T->nb, info = 0, one = 1;
     i64 s = T->s;
@@ -737,14 +744,17 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
     li *col = malloc(sizeof(li) * nb);
     int *sel = malloc(sizeof(int) * nb);
     li *cbuf = malloc(sizeof(li) * 4 * nb);
+    double *cfb = malloc(sizeof(double) * (T->ncoef > 0 ? T->ncoef : 1));
+    double complex *yb = malloc(sizeof(double complex) * nb * s);
+    i64 P = 0;
     int oom = !at || !ab || !W || !M || !NF || !VR || !wr || !wi || !ipiv || !work || !H
-              || !col || !sel || !pv || !cbuf;
+              || !col || !sel || !pv || !cbuf || !cfb || !yb;
     struct chains chains = {0, 0, cbuf, cbuf + nb, cbuf + 2 * nb, cbuf + 3 * nb};
     const struct chains *ch = !oom && make_chains(nb, T->action_rows, &chains) ? &chains : NULL;
     for (i64 b = 0; b < k; b++) {
         const double *xb = x + T->nx * b;
-        double *cf = cf_out + T->ncoef * b;
-        double complex *y = y_out + nb * s * b;
+        double *cf = root_idx ? cfb : cf_out + T->ncoef * b;
+        double complex *y = root_idx ? yb : y_out + nb * s * b;
         status[b] = oom ? 3 : 0;
         if (!oom) {
             /* 1. coefficients: each a sum in four partial sums (one running sum, or adds into
@@ -795,9 +805,12 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
                 status[b] = 2;
         }
         for (li j = 0; j < nb; j++) {
-            double complex *m = m_out + T->n * (nb * b + j);
-            double *res = res_out + nb * b + j;
-            unsigned char *ref = ref_out + nb * b + j;
+            i64 at = root_idx ? P : nb * b + j;
+            double complex *m = m_out + T->n * at;
+            double *res = res_out + at;
+            unsigned char *ref = ref_out + at;
+            if (root_idx && (status[b] || sel[j] == 0)) continue;    /* a failed instance: none */
+            if (root_idx) root_idx[P++] = nb * b + j;
             if (!status[b] && sel[j] == 0) {
                 /* 4'. a clearly complex root, not computed: NaN, residual 0 (not judged) */
                 for (i64 c = 0; c < s; c++) y[s * j + c] = NAN;
@@ -823,30 +836,37 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
         }
     }
     free(at); free(ab); free(W); free(M); free(NF); free(VR); free(wr); free(wi); free(ipiv); free(work);
-    free(H); free(col); free(sel); free(pv); free(cbuf);
+    free(H); free(col); free(sel); free(pv); free(cbuf); free(cfb); free(yb);
+    if (count) *count = P;
 }
 
 /* The generators of X_[u] in m, for polish_points: term t is coef[t] * m[fac[dmax t]] * ... (the
- * index n meaning the factor 1), of generator owner[t]; scale[g] is g's sum of |coefficients|. */
-struct ptables { i64 n, ngen, nterm, dmax; const i64 *fac; const double *coef; const i64 *owner; const double *scale; };
+ * index n meaning the factor 1), those of generator g at gen_off[g] .. gen_off[g + 1] - 1; scale[g] is
+ * g's sum of |coefficients|. */
+#define POLISH_DMAX 8   /* the most factors of a term (kernel.py checks) */
+#define POLISH_QMAX 8   /* J's rows in registers up to this null-space dimension */
+struct ptables { i64 n, ngen, nterm, dmax; const i64 *fac; const double *coef; const i64 *gen_off; const double *scale; };
 
 #define DEFINE_POLISH(SUF, S, ABS2, CONJ)                                                             \
-/* the generators at m (n + 1 entries, m[n] = 1) and, if D is given, their gradients (ngen x (n+1)) */\
+/* the generators at m (n + 1 entries, m[n] = 1) and, if D is given, their gradients (ngen x (n+1));  \
+ * the terms come by generator (gen_off), each generator's value summed in a register */             \
 static void eval_##SUF(const struct ptables *T, const S *m, S *f, S *D)                               \
 {                                                                                                     \
     i64 n1 = T->n + 1, d = T->dmax;                                                                   \
-    for (i64 g = 0; g < T->ngen; g++) f[g] = 0;                                                       \
     if (D) memset(D, 0, sizeof(S) * T->ngen * n1);                                                    \
-    for (i64 t = 0; t < T->nterm; t++) {                                                              \
-        const i64 *a = T->fac + d * t;                                                                \
-        S pre[d + 1], suf = T->coef[t];                                                               \
-        pre[0] = 1.0;                                                                                 \
-        for (i64 q = 0; q < d; q++) pre[q + 1] = pre[q] * m[a[q]];                                    \
-        f[T->owner[t]] += T->coef[t] * pre[d];                                                        \
-        if (D) {                                                                                      \
-            S *row = D + n1 * T->owner[t];                                                            \
-            for (i64 q = d - 1; q >= 0; q--) { row[a[q]] += pre[q] * suf; suf *= m[a[q]]; }           \
+    for (i64 g = 0; g < T->ngen; g++) {                                                               \
+        S acc = 0;                                                                                    \
+        S *row = D ? D + n1 * g : NULL;                                                               \
+        for (i64 t = T->gen_off[g]; t < T->gen_off[g + 1]; t++) {                                     \
+            const i64 *a = T->fac + d * t;                                                            \
+            S pre[POLISH_DMAX + 1], suf = T->coef[t];                                                 \
+            pre[0] = 1.0;                                                                             \
+            for (i64 q = 0; q < d; q++) pre[q + 1] = pre[q] * m[a[q]];                                \
+            acc += T->coef[t] * pre[d];                                                               \
+            if (row)                                                                                  \
+                for (i64 q = d - 1; q >= 0; q--) { row[a[q]] += pre[q] * suf; suf *= m[a[q]]; }       \
         }                                                                                             \
+        f[g] = acc;                                                                                   \
     }                                                                                                 \
 }                                                                                                     \
                                                                                                       \
@@ -880,17 +900,20 @@ static int solve_##SUF(i64 q, S *H, S *r)                                       
  * start over |start|^2), the normal equations regularized by 1e-14 of their trace, a step that is \
  * not finite not taken, none after a step below 1e-8 of |g~| (converging quadratically, the next  \
  * would be at the rounding level: on 3000 scenes each of f+E+lambda and F+lambda the same errors \
- * to the 99th percentile as with 1e-14); then m and the residual */                              \
+ * to the 99th percentile as with 1e-14); then m and the residual.  The products with N and J     \
+ * accumulate a row at a time (qv independent sums: no chain of dependent adds per entry). */     \
 static double polish_##SUF(const struct ptables *T, i64 qv, const double *N, S *m, i64 steps)         \
 {                                                                                                     \
     i64 n = T->n, G = T->ngen, n1 = n + 1;                                                            \
     S g[qv], g0[qv], mm[n1], f[G + 1], D[G * n1], J[(G + 1) * qv], H[qv * qv], r[qv];                 \
-    double nrm = 0;                                                                                   \
-    for (i64 c = 0; c < qv; c++) {                                                                    \
-        S v = 0;                                                                                      \
-        for (i64 i = 0; i < n; i++) v += N[qv * i + c] * m[i];                                        \
-        g[c] = v; nrm += ABS2(v);                                                                     \
-    }                                                                                                 \
+    double nrm = 0, Np[qv <= POLISH_QMAX ? n * POLISH_QMAX : 1];  /* N, rows padded with zeros */     \
+    if (qv <= POLISH_QMAX)                                                                            \
+        for (i64 i = 0; i < n; i++)                                                                   \
+            for (i64 c = 0; c < POLISH_QMAX; c++) Np[POLISH_QMAX * i + c] = c < qv ? N[qv * i + c] : 0.0; \
+    for (i64 c = 0; c < qv; c++) g[c] = 0;                                                            \
+    for (i64 i = 0; i < n; i++)                                                                       \
+        for (i64 c = 0; c < qv; c++) g[c] += N[qv * i + c] * m[i];                                    \
+    for (i64 c = 0; c < qv; c++) nrm += ABS2(g[c]);                                                   \
     for (i64 c = 0; c < qv; c++) g0[c] = CONJ(g[c]) / nrm;                                            \
     for (i64 it = 0; it < steps; it++) {                                                              \
         for (i64 i = 0; i < n; i++) {                                                                 \
@@ -903,25 +926,38 @@ static double polish_##SUF(const struct ptables *T, i64 qv, const double *N, S *
         S ch = -1.0;                                                                                  \
         for (i64 c = 0; c < qv; c++) ch += g0[c] * g[c];                                              \
         f[G] = ch;                                                                                    \
-        for (i64 e = 0; e < G; e++)                                                                   \
-            for (i64 c = 0; c < qv; c++) {                                                            \
-                S v = 0;                                                                              \
-                for (i64 i = 0; i < n; i++) v += D[n1 * e + i] * N[qv * i + c];                       \
-                J[qv * e + c] = v;                                                                    \
+        for (i64 e = 0; e < G; e++) {                                                                 \
+            S *Je = J + qv * e;                                                                       \
+            if (qv <= POLISH_QMAX) {          /* a row of J in registers */                           \
+                S acc[POLISH_QMAX] = {0};                                                             \
+                for (i64 i = 0; i < n; i++) {                                                         \
+                    S v = D[n1 * e + i];                                                              \
+                    if (v != 0)                                                                       \
+                        for (i64 c = 0; c < POLISH_QMAX; c++) acc[c] += v * Np[POLISH_QMAX * i + c];  \
+                }                                                                                     \
+                for (i64 c = 0; c < qv; c++) Je[c] = acc[c];                                          \
+                continue;                                                                             \
             }                                                                                         \
-        for (i64 c = 0; c < qv; c++) J[qv * G + c] = g0[c];                                           \
-        double tr = 0;                                                                                \
-        for (i64 c = 0; c < qv; c++) {                                                                \
-            S v = 0;                                                                                  \
-            for (i64 e = 0; e <= G; e++) v -= CONJ(J[qv * e + c]) * f[e];                             \
-            r[c] = v;                                                                                 \
-            for (i64 c2 = 0; c2 < qv; c2++) {                                                         \
-                S h = 0;                                                                              \
-                for (i64 e = 0; e <= G; e++) h += CONJ(J[qv * e + c]) * J[qv * e + c2];               \
-                H[qv * c + c2] = h;                                                                   \
+            for (i64 c = 0; c < qv; c++) Je[c] = 0;                                                   \
+            for (i64 i = 0; i < n; i++) {                                                             \
+                S v = D[n1 * e + i];                                                                  \
+                if (v != 0)                                                                           \
+                    for (i64 c = 0; c < qv; c++) Je[c] += v * N[qv * i + c];                          \
             }                                                                                         \
-            tr += creal(H[qv * c + c]);                                                               \
         }                                                                                             \
+        for (i64 c = 0; c < qv; c++) J[qv * G + c] = g0[c];                                           \
+        for (i64 c = 0; c < qv * qv; c++) H[c] = 0;                                                   \
+        for (i64 c = 0; c < qv; c++) r[c] = 0;                                                        \
+        for (i64 e = 0; e <= G; e++) {                                                                \
+            const S *Je = J + qv * e;                                                                 \
+            for (i64 c = 0; c < qv; c++) {                                                            \
+                S a = CONJ(Je[c]);                                                                    \
+                r[c] -= a * f[e];                                                                     \
+                for (i64 c2 = 0; c2 < qv; c2++) H[qv * c + c2] += a * Je[c2];                         \
+            }                                                                                         \
+        }                                                                                             \
+        double tr = 0;                                                                                \
+        for (i64 c = 0; c < qv; c++) tr += creal(H[qv * c + c]);                                      \
         for (i64 c = 0; c < qv; c++) H[qv * c + c] += 1e-14 * tr;                                     \
         if (!solve_##SUF(qv, H, r)) continue;                                                         \
         int finite = 1;                                                                               \
@@ -957,15 +993,16 @@ static double polish_##SUF(const struct ptables *T, i64 qv, const double *N, S *
 DEFINE_POLISH(r, double, ABS2_R, CONJ_R)
 DEFINE_POLISH(c, double complex, ABS2_C, CONJ_C)
 
-/* P points m (P x n, in place) with their null-space bases N (P x n x qv, orthonormal columns):
- * `steps` steps each (in real arithmetic where m is real), residuals to res (P) */
-void polish_points(i64 P, i64 qv, const struct ptables *T, const double *N, double complex *m, i64 steps,
-                   double *res)
+/* P points m (P x n, in place) with their null-space bases N (n x qv, orthonormal columns; that of
+ * point p at N + n qv inst[p], or without inst the p-th): `steps` steps each (in real arithmetic
+ * where m is real), residuals to res (P) */
+void polish_points(i64 P, i64 qv, const struct ptables *T, const double *N, const i64 *inst, double complex *m,
+                   i64 steps, double *res)
 {
     i64 n = T->n;
     for (i64 p = 0; p < P; p++) {
         double complex *mp = m + n * p;
-        const double *Np = N + n * qv * p;
+        const double *Np = N + n * qv * (inst ? inst[p] : p);
         int real = 1;
         for (i64 i = 0; i < n; i++) real &= cimag(mp[i]) == 0.0;
         if (real) {
@@ -975,5 +1012,73 @@ void polish_points(i64 P, i64 qv, const struct ptables *T, const double *N, doub
             for (i64 i = 0; i < n; i++) mp[i] = mr[i];
         } else
             res[p] = polish_c(T, qv, Np, mp, steps);
+    }
+}
+
+/* The real solutions from points m (P x n, polished): m / |m| with its entry of largest modulus
+ * (the first) turned real and positive, real where every imaginary part is below imag_tol; then
+ * x (3 x 3) from the coordinates with xpos[k] >= 0 (position 3 i + j), the parameter par[k] >= 0
+ * by least squares over its coordinates m_k = lambda x_base[k], F = x / |x|_F, and with focal 1
+ * (f on the left, model G'') or 2 (on the right, G') f from Lemma 5.1's formula (27): w = f^2 the
+ * double root of d(w) = 2 tr(N^2) - tr(N)^2, N(w) = x^T K1^2 x K2^2 (driver/solvers/recover.py's
+ * focal_length, which also does both sides).  Non-real points: real[p] = 0, the rest not written;
+ * f NaN where w <= 0 or not finite. */
+void finish_points(i64 P, i64 n, const double complex *m, const i64 *xpos, const i64 *par, const i64 *base, i64 np,
+                   i64 focal, double imag_tol, unsigned char *real, double *F, double *params, double *f)
+{
+    for (i64 p = 0; p < P; p++) {
+        const double complex *mp = m + n * p;
+        double nrm = 0.0, big = -1.0;
+        i64 kb = 0;
+        for (i64 k = 0; k < n; k++) {
+            double a = cabs(mp[k]);
+            nrm += a * a;
+            if (a > big) { big = a; kb = k; }
+        }
+        nrm = sqrt(nrm);
+        double complex ph = big > 0.0 ? (big / mp[kb]) / nrm : 0.0;
+        double u[n], worst = 0.0;
+        for (i64 k = 0; k < n; k++) {
+            double complex v = mp[k] * ph;
+            u[k] = creal(v);
+            worst = fmax(worst, fabs(cimag(v)));
+        }
+        real[p] = worst < imag_tol && isfinite(nrm) && big > 0.0;
+        if (!real[p]) continue;
+        double X[9] = {0}, num[np > 0 ? np : 1], den[np > 0 ? np : 1];
+        for (i64 q = 0; q < np; q++) num[q] = den[q] = 0.0;
+        for (i64 k = 0; k < n; k++)
+            if (xpos[k] >= 0) X[xpos[k]] = u[k];
+        for (i64 k = 0; k < n; k++)
+            if (par[k] >= 0) { double x = u[base[k]]; num[par[k]] += x * u[k]; den[par[k]] += x * x; }
+        double xn = 0.0;
+        for (int i = 0; i < 9; i++) xn += X[i] * X[i];
+        xn = sqrt(xn);
+        double *Fp = F + 9 * p;
+        for (int i = 0; i < 9; i++) Fp[i] = X[i] / xn;
+        for (i64 q = 0; q < np; q++) params[np * p + q] = num[q] / den[q];
+        if (!focal) continue;
+        /* N(w) = N0 + w N1: left f, N_a = F^T D_a F with D_0 = diag(0, 0, 1), D_1 = diag(1, 1, 0);
+         * right f, N_a = F^T F D_a.  d1 = 4 tr(N0 N1) - 2 tr N0 tr N1, d2 = 2 tr(N1^2) - (tr N1)^2 */
+        double A[9] = {0}, N0[9], N1[9];
+        if (focal == 2)
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++)
+                    for (int r = 0; r < 3; r++) A[3 * i + j] += Fp[3 * r + i] * Fp[3 * r + j];
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                if (focal == 1) {
+                    N0[3 * i + j] = Fp[6 + i] * Fp[6 + j];
+                    N1[3 * i + j] = Fp[i] * Fp[j] + Fp[3 + i] * Fp[3 + j];
+                } else {
+                    N0[3 * i + j] = j == 2 ? A[3 * i + j] : 0.0;
+                    N1[3 * i + j] = j == 2 ? 0.0 : A[3 * i + j];
+                }
+            }
+        double t0 = N0[0] + N0[4] + N0[8], t1 = N1[0] + N1[4] + N1[8], t01 = 0.0, t11 = 0.0;
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) { t01 += N0[3 * i + j] * N1[3 * j + i]; t11 += N1[3 * i + j] * N1[3 * j + i]; }
+        double w = -(4.0 * t01 - 2.0 * t0 * t1) / (2.0 * (2.0 * t11 - t1 * t1));
+        f[p] = isfinite(w) && w > 0.0 ? sqrt(w) : NAN;
     }
 }

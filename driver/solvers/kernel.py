@@ -52,7 +52,7 @@ class _FTables(ctypes.Structure):
 
 class _PTables(ctypes.Structure):
     _fields_ = [("n", _i64), ("ngen", _i64), ("nterm", _i64), ("dmax", _i64), ("fac", _ptr), ("coef", _ptr),
-                ("owner", _ptr), ("scale", _ptr)]
+                ("gen_off", _ptr), ("scale", _ptr)]
 
 
 def _p(a: np.ndarray) -> int:
@@ -265,23 +265,23 @@ def form_tables(tpl: ProblemTemplate) -> FTables:
 
 @dataclass(frozen=True, eq=False)
 class PTables:
-    """Generators of X_[u] in m in kernel.c's layout (struct ptables)."""
+    """Generators of X_[u] in m in kernel.c's layout (struct ptables): the terms by generator."""
     n: int
     ngen: int
     fac: np.ndarray         # (T, dmax), the index n meaning the factor 1
     coef: np.ndarray
-    owner: np.ndarray
+    gen_off: np.ndarray     # (ngen + 1,) generator g's terms: gen_off[g] .. gen_off[g + 1] - 1
     scale: np.ndarray
 
     @cached_property
     def cstruct(self) -> _PTables:
         return _PTables(self.n, self.ngen, self.fac.shape[0], self.fac.shape[1], _p(self.fac), _p(self.coef),
-                        _p(self.owner), _p(self.scale))
+                        _p(self.gen_off), _p(self.scale))
 
 
 @lru_cache(maxsize=32)
 def polish_tables(tb: PolishTables) -> PTables:
-    """The generators of X_[u] of :mod:`driver.solvers.polish` as one padded list of terms."""
+    """The generators of X_[u] of :mod:`driver.solvers.polish` as one padded list of terms, by generator."""
     facs, coefs, owners = [], [], []
     for factors, own, _ in tb.degrees:
         o = own.tocoo()
@@ -291,8 +291,11 @@ def polish_tables(tb: PolishTables) -> PTables:
         owners.append(o.col[order])
     dmax = max(f.shape[1] for f in facs)
     fac = np.concatenate([np.pad(f, ((0, 0), (0, dmax - f.shape[1])), constant_values=tb.n) for f in facs])
-    return PTables(tb.n, tb.ngen, _i(fac), np.ascontiguousarray(np.concatenate(coefs), dtype=float),
-                   _i(np.concatenate(owners)), np.ascontiguousarray(tb.scales, dtype=float))
+    coef, owner = np.concatenate(coefs), np.concatenate(owners)
+    order = np.argsort(owner, kind="stable")
+    gen_off = np.searchsorted(owner[order], np.arange(tb.ngen + 1))
+    return PTables(tb.n, tb.ngen, _i(fac[order]), np.ascontiguousarray(coef[order], dtype=float), _i(gen_off),
+                   np.ascontiguousarray(tb.scales, dtype=float))
 
 
 class Kernel:
@@ -305,7 +308,7 @@ class Kernel:
         self._solve = lib.tpl_solve
         self._solve.restype = None
         self._solve.argtypes = [_i64, _ptr, ctypes.POINTER(_RTables), ctypes.POINTER(felkernel.CLapack), ctypes.c_double,
-                                _i64, _ptr, _ptr, _ptr, _ptr, _ptr, _ptr]
+                                _i64, _ptr, _ptr, _ptr, _ptr, _ptr, _ptr, _ptr, _ptr]
         self._eigenvalues = lib.tpl_hessenberg_eigenvalues
         self._eigenvalues.restype = _i64
         self._eigenvalues.argtypes = [_i64, _ptr, _ptr, _ptr]
@@ -314,7 +317,10 @@ class Kernel:
         self._forms.argtypes = [_i64, _ptr, ctypes.POINTER(_FTables), _ptr, _ptr]
         self._polish = lib.polish_points
         self._polish.restype = None
-        self._polish.argtypes = [_i64, _i64, ctypes.POINTER(_PTables), _ptr, _ptr, _i64, _ptr]
+        self._polish.argtypes = [_i64, _i64, ctypes.POINTER(_PTables), _ptr, _ptr, _ptr, _i64, _ptr]
+        self._finish = lib.finish_points
+        self._finish.restype = None
+        self._finish.argtypes = [_i64, _i64, _ptr, _ptr, _ptr, _ptr, _i64, _i64, ctypes.c_double, _ptr, _ptr, _ptr, _ptr]
 
     def solve(self, t: Tables, x: np.ndarray, near_real: float, refine_all: bool = False) -> dict[str, np.ndarray]:
         """For x (B, nx): the roots "y" (B, |B|, s), "m" (B, |B|, n), which are near-real
@@ -329,10 +335,26 @@ class Kernel:
         m, res = np.empty((nb, t.nb, t.n), dtype=complex), np.empty((nb, t.nb))
         ref, status = np.empty((nb, t.nb), dtype=np.uint8), np.empty(nb, dtype=np.int64)
         self._solve(nb, _p(x), ctypes.byref(t.cstruct), ctypes.byref(self._lapack), near_real, int(refine_all),
-                    _p(cf), _p(y), _p(m), _p(res), _p(ref), _p(status))
+                    _p(cf), _p(y), _p(m), _p(res), _p(ref), _p(status), None, None)
         if np.any(status == 3):
             raise MemoryError(f"tpl_solve: out of memory for a template of {t.nsq} rows")
         return {"y": y, "m": m, "residual": res, "refined": ref.astype(bool), "status": status, "coefficients": cf}
+
+    def solve_compact(self, t: Tables, x: np.ndarray, near_real: float) -> dict[str, np.ndarray]:
+        """:meth:`solve` without ``refine_all``, the roots computed only (the clearly complex ones
+        left out): "root" (P,) instance * |B| + index, "m" (P, n), "residual" (P,), "refined" (P,),
+        and "status" per instance (no roots for an instance whose status is not 0)."""
+        nb = x.shape[0]
+        x = np.ascontiguousarray(x, dtype=float)
+        m, res = np.empty((nb * t.nb, t.n), dtype=complex), np.empty(nb * t.nb)
+        ref, status = np.empty(nb * t.nb, dtype=np.uint8), np.empty(nb, dtype=np.int64)
+        root, count = np.empty(nb * t.nb, dtype=np.int64), np.zeros(1, dtype=np.int64)
+        self._solve(nb, _p(x), ctypes.byref(t.cstruct), ctypes.byref(self._lapack), near_real, 0,
+                    None, None, _p(m), _p(res), _p(ref), _p(status), _p(root), _p(count))
+        if np.any(status == 3):
+            raise MemoryError(f"tpl_solve: out of memory for a template of {t.nsq} rows")
+        P = int(count[0])
+        return {"root": root[:P], "m": m[:P], "residual": res[:P], "refined": ref[:P].astype(bool), "status": status}
 
     def forms(self, t: FTables, C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For data matrices C (B, k, n): tpl_solve's x (B, nx) and which instances have them (the
@@ -352,14 +374,36 @@ class Kernel:
         status = int(self._eigenvalues(n, _p(A), _p(wr), _p(wi)))
         return wr + 1j * wi, status
 
-    def polish(self, t: PTables, N: np.ndarray, m: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
-        """Gauss-Newton steps at the points m (P, n) with null-space bases N (P, n, q): the
-        polished points and their residuals (P,)."""
+    def polish(self, t: PTables, N: np.ndarray, m: np.ndarray, steps: int, inst: np.ndarray | None = None,
+               inplace: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Gauss-Newton steps at the points m (P, n) with null-space bases N (P, n, q), or with
+        ``inst`` (P,) N[inst[p]] for point p: the polished points (m itself with ``inplace``, m
+        complex and C-contiguous) and their residuals (P,)."""
         N = np.ascontiguousarray(N, dtype=float)
-        m = np.ascontiguousarray(m, dtype=complex).copy()
+        if not (inplace and m.dtype == complex and m.flags.c_contiguous):
+            m = np.ascontiguousarray(m, dtype=complex).copy()
+        if inst is not None:
+            inst = _i(inst)
+            if inst.shape != (m.shape[0],) or (inst.size and not 0 <= inst.min() <= inst.max() < N.shape[0]):
+                raise ValueError("polish: inst must give each point's null-space basis, an index into N")
+        elif N.shape[0] != m.shape[0]:
+            raise ValueError(f"polish: {m.shape[0]} points but {N.shape[0]} null-space bases")
         res = np.empty(m.shape[0])
-        self._polish(m.shape[0], N.shape[2], ctypes.byref(t.cstruct), _p(N), _p(m), steps, _p(res))
+        self._polish(m.shape[0], N.shape[2], ctypes.byref(t.cstruct), _p(N), None if inst is None else _p(inst),
+                     _p(m), steps, _p(res))
         return m, res
+
+    def finish(self, t: "STables", m: np.ndarray, imag_tol: float) -> dict[str, np.ndarray]:
+        """kernel.c's finish_points at the points m (P, n): which are real ("real"), and for those
+        "F" (P, 3, 3), the parameters "params" (P, p) and "f" (P,; NaN without f or where f^2 <= 0,
+        and for the model G, whose f recover.focal_length gives)."""
+        m = np.ascontiguousarray(m, dtype=complex)
+        P = m.shape[0]
+        real, F = np.zeros(P, dtype=np.uint8), np.full((P, 3, 3), np.nan)
+        params, f = np.full((P, t.npar), np.nan), np.full(P, np.nan)
+        self._finish(P, m.shape[1], _p(m), _p(t.xpos), _p(t.par), _p(t.base), t.npar, t.focal, imag_tol,
+                     _p(real), _p(F), _p(params), _p(f))
+        return {"real": real.astype(bool), "F": F, "params": params, "f": f}
 
 
 class KernelUnavailable(RuntimeError):
@@ -400,8 +444,33 @@ def polish(K: Kernel, tb: PolishTables, N: np.ndarray, m: np.ndarray, mask: np.n
     out, res = m.copy(), np.full(mask.shape, np.inf)
     b, k = np.nonzero(mask & np.all(np.isfinite(m), axis=-1))
     if b.size:
-        out[b, k], res[b, k] = K.polish(polish_tables(tb), N[b], m[b, k], steps)
+        out[b, k], res[b, k] = K.polish(polish_tables(tb), N, m[b, k], steps, inst=b, inplace=True)
     return out, res
+
+
+@dataclass(frozen=True, eq=False)
+class STables:
+    """From a point m to F and the parameters (kernel.c's finish_points): per coordinate (i, j, e)
+    its position 3 i + j in x if e = 0 (else -1), its parameter q if e is the q-th unit vector
+    (else -1) and then the coordinate of (i, j, 0); focal 1 / 2 for f on the left / right side."""
+    xpos: np.ndarray
+    par: np.ndarray
+    base: np.ndarray
+    npar: int
+    focal: int
+
+
+@lru_cache(maxsize=32)
+def finish_tables(tpl: ProblemTemplate) -> STables:
+    where = {(i, j): k for k, (i, j, e) in enumerate(tpl.coordinates) if not any(e)}
+    xpos, par, base = [], [], []
+    for i, j, e in tpl.coordinates:
+        unit = sum(e) == 1 and max(e) == 1
+        xpos.append(3 * i + j if not any(e) else -1)
+        par.append(list(e).index(1) if unit else -1)
+        base.append(where[(i, j)] if unit else 0)
+    focal = {"G''": 1, "G'": 2}.get(tpl.model, 0)
+    return STables(_i(xpos), _i(par), _i(base), len(tpl.parameters), focal)
 
 
 @lru_cache(maxsize=1)

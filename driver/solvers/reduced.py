@@ -182,6 +182,24 @@ def _solve_compiled(tpl: ProblemTemplate, C: np.ndarray, near_real: float, refin
     return m, res, refined
 
 
+def solve_chart_compact(tpl: ProblemTemplate, C: np.ndarray, near_real: float, K: "kernel.Kernel",
+                        tb: "kernel.Tables") -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`solve_chart` by the kernel with its compact output: the roots computed only, as
+    (instance, m, residual, refined) per root, and which instances failed (their pivot block, pencil
+    or template singular for the solver: no roots).  The roots left out are the clearly complex
+    ones, those of residual 0 in :func:`solve_chart`."""
+    X, ok = K.forms(kernel.form_tables(tpl), C)
+    good = np.flatnonzero(ok)
+    failed = ~ok
+    if good.size == 0:
+        return (np.zeros(0, dtype=np.int64), np.zeros((0, tpl.n), dtype=complex), np.zeros(0), np.zeros(0, dtype=bool),
+                failed)
+    out = K.solve_compact(tb, X[good], near_real)
+    failed[good[out["status"] != 0]] = True
+    inst = good[out["root"] // len(tpl.basis)]
+    return inst, out["m"], out["residual"], out["refined"], failed
+
+
 @lru_cache(maxsize=16)
 def chart_maps(charts: int) -> tuple[tuple[np.ndarray, np.ndarray], ...]:
     """Per chart the rotations (R1, R2) of the left and right image points (the first: none).
