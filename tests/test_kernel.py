@@ -259,3 +259,30 @@ def test_the_kernels_double_shift_qr_on_structured_matrices(K):
         assert np.all(np.abs(w[:, None] - ref[None, :]).min(axis=1) <= tol * (1 + np.abs(ref).max()))
     w, _ = K.hessenberg_eigenvalues(rot)
     assert np.allclose(sorted(w.imag), [-1.0, 1.0]) and w[0].imag > 0
+
+
+def test_inverse_iteration_gives_the_chains_eigenvectors(K):
+    # kernel.c's inverse iteration on the Hessenberg matrix (where a chain vector is not finite, or
+    # the action rows make no chains) against the chains' vectors, on the same near-real roots
+    import dataclasses
+    s = load_solver("f+E+lambda", "pencil")
+    tpl, tb = s.template, kernel.tables(s.template)
+    x1, x2, truth = problem_scenes(tpl, 40, 6)
+    C = numeric.data_matrix(tpl, x1, x2)
+    X, ok = K.forms(kernel.form_tables(tpl), C)
+    assert ok.all()
+    a = K.solve(tb, X, 1e-2)
+    b = K.solve(dataclasses.replace(tb, chains=0), X, 1e-2)
+    assert a["refined"].tolist() == b["refined"].tolist() and a["refined"].sum() > 200
+    assert not np.array_equal(a["m"][a["refined"]], b["m"][b["refined"]])     # another computation
+    N0, _ = numeric.null_space(C)
+    ma, ra = kernel.polish(K, tpl.reduced.model, N0, a["m"], a["refined"])
+    mb, rb = kernel.polish(K, tpl.reduced.model, N0, b["m"], b["refined"])
+    both = a["refined"] & (ra <= 1e-11) & (rb <= 1e-11)
+    assert both.sum() >= 0.95 * a["refined"].sum()
+    unit = lambda m: m / np.linalg.norm(m, axis=-1, keepdims=True) * np.sign(m[..., :1].real)  # noqa: E731
+    assert np.allclose(unit(ma[both]), unit(mb[both]), atol=1e-9)
+    # unpolished, both as close to the polished roots
+    ea = np.linalg.norm(unit(a["m"][both]) - unit(ma[both]), axis=-1)
+    eb = np.linalg.norm(unit(b["m"][both]) - unit(mb[both]), axis=-1)
+    assert np.median(ea) < 1e-8 and np.median(eb) < 1e-8

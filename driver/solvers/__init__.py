@@ -67,10 +67,11 @@ STRATEGIES = ("template", "reduced", "greedy", "pencil", "paper")
 #: for templates of more than pivoted.PIVOTED_COLUMNS columns)
 BASIS_SELECTIONS = ("auto", "standard", "pivoted")
 #: the default strategy where it is not "template": the solver measured best on the problem by our
-#: rule (driver.mpreport.measured_best: the fastest of those whose misses are not significantly more
-#: than the fewest), in the full sweep of tables/reproduced/dv-minimal-solvers.md, whose section
-#: "Default solvers" checks it; f+E+λ: the pencil solver (16 x 39, |B| 23), with which Tables 5-10
-#: are recomputed too
+#: rule (driver.mpreport.measured_best: of those whose misses are not significantly more than the
+#: fewest (a binomial test at level MISS_TEST_LEVEL), the current default where its time is within
+#: TIME_TOLERANCE (10 %) of the fastest's, else the fastest), in the full sweep of
+#: tables/reproduced/dv-minimal-solvers.md, whose section "Default solvers" checks it; f+E+λ: the
+#: pencil solver (16 x 39, |B| 23), with which Tables 5-10 are recomputed too
 DEFAULT_STRATEGY = {"F+lambda": "greedy", "lambda+F+lambda": "reduced", "lambda1+F+lambda2": "greedy",
                     "E+lambda": "greedy", "lambda+E+lambda": "greedy", "E+flambda": "greedy",
                     "f+E+lambda": "pencil"}
@@ -231,8 +232,10 @@ class Solver:
     def solve_batch(self, x1: Any, x2: Any, return_complex: bool = False, imag_tol: float = 1e-8,
                     charts: int = N_CHARTS) -> dict[str, Any]:
         """Like :meth:`solve` for (B, k, 2) arrays, with per-instance ``failed``, ``reason``,
-        ``unstable`` (some root still unconverged after ``charts`` charts) and ``fallback`` (solved
-        again by :attr:`fallback_strategy`'s solver, whose answer is given)."""
+        ``unstable`` (some root still unconverged after ``charts`` charts, or for the reduced and
+        pencil formulations charts that disagree on the number of near-real roots, the one kept
+        with fewer) and ``fallback`` (solved again by :attr:`fallback_strategy`'s solver, whose
+        answer is given)."""
         x1, x2, _ = self._check(x1, x2)
         if not 1 <= charts <= N_CHARTS:
             raise SolverInputError(f"charts must be between 1 and {N_CHARTS}, got {charts}")

@@ -559,6 +559,7 @@ struct rtables {
     i64 ngen, nymon; const i64 *ymon;
     /* the coordinates m at a root: m[free[t]] = y^vexp[t], m[pivots[q]] = sum_t R_(q,t) y^vexp[t] */
     i64 n, npiv, nw; const i64 *pivots, *free, *vexp;
+    i64 chains;                      /* 0: inverse iteration for every eigenvector (the tests) */
 };
 
 /* y^e for the exponents e (s of them) */
@@ -750,7 +751,7 @@ void tpl_solve(i64 k, const double *x, const struct rtables *T, const struct lap
     int oom = !at || !ab || !W || !M || !NF || !VR || !wr || !wi || !ipiv || !work || !H
               || !col || !sel || !pv || !cbuf || !cfb || !yb;
     struct chains chains = {0, 0, cbuf, cbuf + nb, cbuf + 2 * nb, cbuf + 3 * nb};
-    const struct chains *ch = !oom && make_chains(nb, T->action_rows, &chains) ? &chains : NULL;
+    const struct chains *ch = !oom && T->chains && make_chains(nb, T->action_rows, &chains) ? &chains : NULL;
     for (i64 b = 0; b < k; b++) {
         const double *xb = x + T->nx * b;
         double *cf = root_idx ? cfb : cf_out + T->ncoef * b;

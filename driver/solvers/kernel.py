@@ -40,7 +40,8 @@ class _RTables(ctypes.Structure):
                 ("ncoef", _i64), ("nfill", _i64), ("fill", _ptr), ("nrow", _i64), ("nsq", _i64), ("nb", _i64),
                 ("ne", _i64), ("s", _i64), ("action_rows", _ptr), ("gamma_index", _ptr), ("row_pos", _ptr),
                 ("col_pos", _ptr), ("nblk", _i64), ("blk_off", _ptr), ("ngen", _i64), ("nymon", _i64), ("ymon", _ptr),
-                ("n", _i64), ("npiv", _i64), ("nw", _i64), ("pivots", _ptr), ("free", _ptr), ("vexp", _ptr)]
+                ("n", _i64), ("npiv", _i64), ("nw", _i64), ("pivots", _ptr), ("free", _ptr), ("vexp", _ptr),
+                ("chains", _i64)]
 
 
 class _FTables(ctypes.Structure):
@@ -89,6 +90,7 @@ class Tables:
     pivots: np.ndarray
     free: np.ndarray
     vexp: np.ndarray        # (|m_W|, s) the y-exponents of the free coordinates
+    chains: int = 1         # the eigenvectors from the action matrix's chains (0: by inverse iteration)
 
     @cached_property
     def cstruct(self) -> _RTables:
@@ -98,7 +100,8 @@ class Tables:
                         self.ncoef, self.fill.shape[0], _p(self.fill), self.nsq, self.nsq, self.nb, self.ne, self.s,
                         _p(self.action_rows), _p(self.gamma_index), _p(self.row_pos), _p(self.col_pos),
                         len(self.blk_off) - 1, _p(self.blk_off), self.ngen, self.ymon.shape[0], _p(self.ymon),
-                        self.n, len(self.pivots), len(self.free), _p(self.pivots), _p(self.free), _p(self.vexp))
+                        self.n, len(self.pivots), len(self.free), _p(self.pivots), _p(self.free), _p(self.vexp),
+                        self.chains)
 
 
 def products(tpl: ProblemTemplate) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
