@@ -274,6 +274,27 @@ def bench_minimal(log=print, budget: float = 3e6) -> dict:
         out[f"{d}/{st}"] = {"us": r["us_per_instance"], "us_floor": r["us_floor"], "ratio": ratio, "scenes": n}
         log(f"[minimal] {d:22} {st:9} {f'{rows} x {cols}':>12} {n:6d} {r['us_per_instance']:9.0f} "
             f"{r['us_floor']:9.0f} {ratio:6.2f}")
+    out["f+E+lambda in turns"] = fel_in_turns(log, [st for d, st in solver_rows() if d == "f+E+lambda"])
+    return out
+
+
+def fel_in_turns(log=print, strategies: list[str] | None = None, rounds: int = 3, scenes: int = 500) -> dict:
+    """The issue's measure of an f+E+λ solver: its time against Section 5's solver's in the same
+    run, here in turns on the same scenes (the rows of bench_minimal are minutes apart, and a
+    shared machine's speed drifts by more than their differences), the least of ``rounds``."""
+    from .mpjobs import run_mp_job
+    strategies = strategies or ["paper", "pencil"]
+    times: dict[str, list[float]] = {st: [] for st in strategies}
+    for _ in range(rounds):
+        for st in strategies:
+            r = run_mp_job({"kind": "mp", "problem": "f+E+lambda", "strategy": st, "seed": 1001, "count": scenes})
+            times[st].append(r["us_per_instance"])
+    best = {st: min(v) for st, v in times.items()}
+    out = {st: {"us": best[st], "vs_paper": best[st] / best["paper"] if "paper" in best else None}
+           for st in strategies}
+    log(f"[minimal] f+E+lambda in turns ({rounds} rounds of {scenes} scenes, the least): "
+        + ", ".join(f"{st} {best[st]:.0f} µs" + (f" ({best[st] / best['paper']:.2f})" if "paper" in best else "")
+                    for st in strategies))
     return out
 
 

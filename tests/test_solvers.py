@@ -544,3 +544,12 @@ def test_polish_refuses_indices_outside_its_bases():
         K.polish(pt, N, m, 3, inst=np.array([0, 1, 2]))
     with pytest.raises(ValueError, match="3 points but 2"):
         K.polish(pt, N, m, 3)
+
+
+def test_the_bench_times_f_E_lambda_solvers_in_turns_against_the_papers():
+    from driver.bench import fel_in_turns
+    lines: list[str] = []
+    out = fel_in_turns(lines.append, ["paper", "pencil"], rounds=2, scenes=20)
+    assert set(out) == {"paper", "pencil"} and out["paper"]["vs_paper"] == 1.0
+    assert out["pencil"]["us"] > 0 and out["pencil"]["vs_paper"] == out["pencil"]["us"] / out["paper"]["us"]
+    assert len(lines) == 1 and "2 rounds of 20 scenes" in lines[0] and "pencil" in lines[0]
