@@ -109,6 +109,73 @@ def defaults_section(rows: dict[str, dict[str, Any]]) -> list[str]:
     return lines + [""]
 
 
+#: issue 23's targets: a solver that finds the truth in this share of the noise-free scenes, and
+#: f+E+λ's: at most this many template columns with the 23 x 23 action matrix, this time against
+#: Section 5's solver's in the same run (100 µs where it takes ~250), median log10 error of λ and
+#: share of misses at most these
+FOUND_TARGET = 0.99
+FEL_COLUMNS, FEL_TIME_RATIO, FEL_LOG10_LAM, FEL_MISSED = 50, 0.4, -10.0, 0.005
+
+
+def _no_larger(ours: list[int], theirs: list[int] | None) -> str:
+    """Our reading of "no larger (rows x columns)": rows and columns each at most the public one's."""
+    if not theirs:
+        return "—"
+    return "✓" if ours[0] <= theirs[0] and ours[1] <= theirs[1] else "✗"
+
+
+def targets_section(rows: dict[str, dict[str, Any]], lit: dict[str, Any],
+                    scenarios: dict[str, dict[str, Any]] | None = None) -> list[str]:
+    """Issue 23's targets against this sweep: per problem the best share found and our smallest
+    template against the public one; f+E+λ's template, time and stability."""
+    from .solvers import DESCRIPTORS
+    lines = ["## The issue's targets", "",
+             f"Issue 23: every problem with a solver that finds the truth in ≥ {100 * FOUND_TARGET:g} % of the "
+             "noise-free scenes (the best of its solvers here), and a template no larger than the smallest public "
+             "one (our reading: rows and columns each at most its; — where none is public).", "",
+             "| problem | found (best solver) | ≥ 99 % | our smallest template | public | no larger |", "|---|---|---|---|---|---|"]
+    for d in DESCRIPTORS:
+        mine = {k.split("/")[1]: r for k, r in rows.items() if k.split("/")[0] == d}
+        if not mine:
+            lines.append(f"| {d} | no solver | ✗ | | {_size(lit.get(d, {}).get('template'))} | |")
+            continue
+        st, best = min(mine.items(), key=lambda kv: kv[1]["missed"] / kv[1]["n"])
+        found = 1 - best["missed"] / best["n"]
+        small = min(mine.values(), key=lambda r: (r["shape"][0] * r["shape"][1], r["shape"]))["shape"]
+        public = lit.get(d, {}).get("template")
+        lines.append(f"| {d} | {100 * found:.2f} % ({st}, {best['n']} scenes) | {'✓' if found >= FOUND_TARGET else '✗'} "
+                     f"| {small[0]} × {small[1]} | {_size(public)} | {_no_larger(small, public)} |")
+    lines.append("")
+    fel = {k.split("/")[1]: r for k, r in rows.items() if k.split("/")[0] == "f+E+lambda"}
+    paper = fel.get("paper")
+    if paper:
+        lines += [f"f+E+λ (the issue: a template of ≤ {FEL_COLUMNS} columns with the 23 × 23 action matrix, "
+                  f"≤ {FEL_TIME_RATIO:g} times Section 5's solver's time in the same run, median log10 error of λ "
+                  f"≤ {FEL_LOG10_LAM:g}, misses ≤ {100 * FEL_MISSED:g} %):", "",
+                  "| strategy | template | columns, action | time against paper (mp rows) | log10 err λ | missed |",
+                  "|---|---|---|---|---|---|"]
+        for st, r in fel.items():
+            if st == "paper":
+                continue
+            ratio = r["us_per_instance"] / paper["us_per_instance"]
+            lam = r["median_log10_err"].get("lam", 99)
+            cols = r["shape"][1] <= FEL_COLUMNS and r["basis"] == r["degree"]
+            lines.append(f"| {st} | {r['shape'][0]} × {r['shape'][1]}, \\|B\\| {r['basis']} | {'✓' if cols else '✗'} "
+                         f"| {ratio:.2f} {'✓' if ratio <= FEL_TIME_RATIO else '✗'} | {lam:g} {'✓' if lam <= FEL_LOG10_LAM else '✗'} "
+                         f"| {100 * r['missed'] / r['n']:.2f} % {'✓' if r['missed'] <= FEL_MISSED * r['n'] else '✗'} |")
+        if scenarios:
+            ratios = [scenarios[f"{sc}/pencil"]["us_per_instance"] / scenarios[f"{sc}/paper"]["us_per_instance"]
+                      for sc in ("noise-free", "noise", "sideways")
+                      if f"{sc}/pencil" in scenarios and f"{sc}/paper" in scenarios]
+            if ratios:
+                lo, hi = f"{min(ratios):.2f}", f"{max(ratios):.2f}"
+                lines += ["", f"On Tables 5–10's scenes (jobs of 1000 scenes, one call each; the mp rows time blocks "
+                          f"of 100) the pencil solver takes {lo if lo == hi else lo + '–' + hi} times Section 5's "
+                          f"solver's time {'✓' if max(ratios) <= FEL_TIME_RATIO else '✗'}."]
+        lines.append("")
+    return lines
+
+
 def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any]) -> Path:
     from .solvers import DESCRIPTORS
     from .solvers.pivoted import PIVOTED_COLUMNS
@@ -187,6 +254,8 @@ def write_mp_report(out_dir: Path, computed: dict[str, Any], prov: dict[str, Any
             lines.append(f"- **{key}** ({r['n']} scenes): {hist}")
     lines.append("")
     lines += defaults_section(rows)
+    scenarios = {key: aggregate_scenario(v) for key, v in computed.get("scenarios", {}).items() if v}
+    lines += targets_section(rows, lit, scenarios)
     lines += scenario_section(computed.get("scenarios", {}))
     path = out_dir / f"{REPORT}.md"
     path.write_text("\n".join(lines))

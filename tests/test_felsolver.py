@@ -77,3 +77,26 @@ def test_the_measured_best_solver_is_the_fastest_without_significantly_more_miss
     assert measured_best(rows, "F+lambda", "greedy") == "template"   # not among the good ones
     table = "\n".join(defaults_section(rows))
     assert "| E+lambda | greedy | greedy | ✓ |" in table and "| F+lambda | greedy | template | ✗ |" in table
+
+
+def test_the_issues_targets_are_checked_against_the_sweep():
+    from driver.mpreport import targets_section
+    row = lambda missed, shape, us=100.0, basis=23, degree=23, lam=-12.9: {  # noqa: E731
+        "missed": missed, "n": 10000, "shape": shape, "basis": basis, "degree": degree, "us_per_instance": us,
+        "median_log10_err": {"F": -13.0, "lam": lam}}
+    rows = {"F+lambda/template": row(1, [26, 34]), "F+lambda/greedy": row(2, [7, 15]),
+            "lambda+F+lambda/greedy": row(2, [32, 48]), "lambdaf+E+flambda/template": row(300, [8646, 2850]),
+            "f+E+lambda/paper": row(10, [103, 126], us=250.0),
+            "f+E+lambda/pencil": row(8, [16, 39], us=90.0), "f+E+lambda/greedy": row(80, [48, 71], us=180.0, lam=-9.5)}
+    lit = {"F+lambda": {"template": [7, 15]}, "lambda+F+lambda": {"template": [19, 39]},
+           "lambdaf+E+flambda": {"template": [138, 210]}}
+    text = "\n".join(targets_section(rows, lit, {"noise-free/paper": {"us_per_instance": 250.0},
+                                                  "noise-free/pencil": {"us_per_instance": 120.0}}))
+    assert "| F+lambda | 99.99 % (template, 10000 scenes) | ✓ | 7 × 15 | 7 × 15 | ✓ |" in text
+    assert "| lambda+F+lambda | 99.98 % (greedy, 10000 scenes) | ✓ | 32 × 48 | 19 × 39 | ✗ |" in text
+    assert "| lambdaf+E+flambda | 97.00 % (template, 10000 scenes) | ✗ |" in text
+    assert "| lambda1f+E+flambda2 | no solver | ✗ |" in text
+    assert "| f+E+lambda | 99.92 % (pencil, 10000 scenes) | ✓ | 16 × 39 |" in text
+    assert "| pencil | 16 × 39, \\|B\\| 23 | ✓ | 0.36 ✓ | -12.9 ✓ | 0.08 % ✓ |" in text
+    assert "| greedy | 48 × 71, \\|B\\| 23 | ✗ | 0.72 ✗ | -9.5 ✗ | 0.80 % ✗ |" in text
+    assert "takes 0.48 times Section 5's solver's time ✗" in text
